@@ -1,0 +1,50 @@
+# spherig: sphere sets glued to skinned characters, refitted per frame, queried for self-collision.
+cmake_minimum_required(VERSION 3.22)
+project(spherig VERSION 0.1.0 LANGUAGES CXX)
+
+# Unit and integration tests (GoogleTest, ctest).
+option(SPHERIG_TESTS "Build the tests" ON)
+# Google Benchmark programs under tests/benchmarks (print figures and side-by-side ratios).
+option(SPHERIG_BENCHMARKS "Build the benchmarks" OFF)
+# Treat warnings as errors.
+option(SPHERIG_WERROR "Warnings are errors" OFF)
+# Sanitizers, e.g. "address,undefined".
+set(SPHERIG_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list (e.g. address,undefined)")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+add_compile_options(-Wall -Wextra -Wshadow)
+if(SPHERIG_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(SPHERIG_SANITIZE)
+  add_compile_options(-fsanitize=${SPHERIG_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${SPHERIG_SANITIZE})
+endif()
+
+find_package(glm REQUIRED)
+find_package(TinyGLTF REQUIRED)
+find_package(OpenMesh REQUIRED)
+find_package(embree 3 REQUIRED)
+find_package(Ceres REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# Where the project's own characters and the shared third-party characters live.
+set(SPHERIG_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
+get_filename_component(SPHERIG_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+
+add_subdirectory(lib)
+add_subdirectory(skinning)
+add_subdirectory(examples)
+
+if(SPHERIG_TESTS OR SPHERIG_BENCHMARKS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,6 @@
+# The spherig command line: one file per subcommand, registered in main.cpp.
+add_executable(spherig
+  spherig/main.cpp
+  spherig/cmd_info.cpp
+)
+target_link_libraries(spherig PRIVATE spherig_skinning spherig_core CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -1,0 +1,12 @@
+// Subcommands of the spherig program. Each registers its options on the app and returns the
+// exit code from its callback through `exit_code`.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace spherig::cli {
+
+// Adds `spherig info FILE`.
+void add_info_command(CLI::App& app, int& exit_code);
+
+}  // namespace spherig::cli

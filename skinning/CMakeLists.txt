@@ -1,0 +1,8 @@
+# Animation half: glTF loading (tinygltf stays in src/), skeleton, clips, skinning, binding.
+add_library(spherig_skinning
+  src/placeholder.cpp
+)
+target_include_directories(spherig_skinning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(spherig_skinning
+  PUBLIC spherig_core glm::glm
+  PRIVATE TinyGLTF::TinyGLTF nlohmann_json::nlohmann_json)

@@ -1,0 +1,2 @@
+# Google Benchmark programs: each prints absolute figures and the side-by-side ratio it claims.
+find_package(benchmark REQUIRED)
