@@ -1,6 +1,7 @@
 # Animation half: glTF loading (tinygltf stays in src/), skeleton, clips, skinning, binding.
 add_library(spherig_skinning
   src/placeholder.cpp
+  src/regions.cpp
 )
 target_include_directories(spherig_skinning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(spherig_skinning

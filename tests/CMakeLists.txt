@@ -19,6 +19,9 @@ if(SPHERIG_TESTS)
   spherig_test(lib_tests
     SOURCES lib/mesh_topology_test.cpp
     LIBS spherig_core)
+  spherig_test(skinning_tests
+    SOURCES skinning/regions_test.cpp
+    LIBS spherig_skinning spherig_core)
 endif()
 
 if(SPHERIG_BENCHMARKS)
