@@ -80,6 +80,7 @@ RegionAxis principal_axis(const TriangleMesh& mesh, std::span<const uint32_t> re
   if (glm::dot(dir, centroid - glm::dvec3(toward_start)) < 0.0) dir = -dir;
   axis.origin = glm::vec3(centroid);
   axis.direction = glm::vec3(glm::normalize(dir));
+  axis.minor = glm::vec3(glm::normalize(glm::dvec3(vectors[0][2], vectors[1][2], vectors[2][2])));
   for (int i = 0; i < 3; ++i) axis.spread[i] = float(std::max(values[i], 0.0));
   axis.low = std::numeric_limits<float>::max();
   axis.high = -std::numeric_limits<float>::max();

@@ -58,6 +58,7 @@ TEST(PrincipalAxis, LongBoxAxisIsItsLongEdgeWithExactExtent) {
   const glm::vec3 expected = glm::vec3(rot[1]);  // the box's y axis, pointing away from the hint
   EXPECT_NEAR(glm::dot(a.direction, expected), 1.0f, 1e-5f);
   EXPECT_NEAR(glm::distance(a.origin, centre), 0.0f, 1e-5f);
+  EXPECT_NEAR(std::fabs(glm::dot(a.minor, glm::vec3(rot[0]))), 1.0f, 1e-5f);  // the 0.2 edge
   EXPECT_NEAR(a.low, -1.5f, 1e-5f);
   EXPECT_NEAR(a.high, 1.5f, 1e-5f);
 }

@@ -15,6 +15,7 @@ namespace spherig {
 struct RegionAxis {
   glm::vec3 origin{0.0f};                 // area-weighted centroid of the region's surface
   glm::vec3 direction{0.0f, 1.0f, 0.0f};  // unit principal direction
+  glm::vec3 minor{0.0f, 0.0f, 1.0f};      // unit direction of least spread, ⟂ direction
   float low = 0.0f;                       // min over the region's vertices of (p - origin)·direction
   float high = 0.0f;                      // max of the same; high - low is the extent
   float spread[3] = {0, 0, 0};            // covariance eigenvalues, descending (model units²)
