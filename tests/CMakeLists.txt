@@ -19,6 +19,7 @@ if(SPHERIG_TESTS)
   spherig_test(lib_tests
     SOURCES lib/mesh_topology_test.cpp
     LIBS spherig_core)
+  include(reference/threejs.cmake)
 endif()
 
 if(SPHERIG_BENCHMARKS)
