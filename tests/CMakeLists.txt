@@ -17,11 +17,15 @@ endfunction()
 
 if(SPHERIG_TESTS)
   spherig_test(lib_tests
-    SOURCES lib/mesh_topology_test.cpp lib/region_axis_test.cpp
+    SOURCES
+      lib/mesh_topology_test.cpp
+      lib/region_axis_test.cpp
     LIBS spherig_core)
   spherig_test(skinning_tests
-    SOURCES skinning/regions_test.cpp
+    SOURCES
+      skinning/regions_test.cpp
     LIBS spherig_skinning spherig_core)
+  include(reference/threejs.cmake)
 endif()
 
 if(SPHERIG_BENCHMARKS)
