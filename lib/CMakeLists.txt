@@ -2,6 +2,7 @@
 add_library(spherig_core
   src/mesh_topology.cpp
   src/ray_caster.cpp
+  src/disk_traversal.cpp
 )
 target_include_directories(spherig_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(spherig_core

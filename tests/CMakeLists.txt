@@ -17,7 +17,7 @@ endfunction()
 
 if(SPHERIG_TESTS)
   spherig_test(lib_tests
-    SOURCES lib/mesh_topology_test.cpp lib/ray_caster_test.cpp
+    SOURCES lib/mesh_topology_test.cpp lib/ray_caster_test.cpp lib/disk_traversal_test.cpp
     LIBS spherig_core)
 endif()
 
