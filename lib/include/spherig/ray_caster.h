@@ -44,8 +44,8 @@ struct RayHit {
   bool hit() const { return triangle != kNoTriangle; }
 };
 
-// How rays are handed to Embree. All modes return the same hits (see the tests); kPacket16 is
-// the fastest for disks (tests/benchmarks/ray_caster_benchmark.cpp).
+// How rays are handed to Embree. All modes return bit-identical hits (see the tests); on 80-ray
+// disks kPacket16 and kStream are ~1.3x faster than kSingle (tests/benchmarks/ray_caster_benchmark.cpp).
 enum class RayBatching { kSingle, kPacket16, kStream };
 
 struct RayCasterOptions {
