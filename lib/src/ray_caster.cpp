@@ -202,10 +202,11 @@ void RayCaster::cast(uint32_t region, std::span<const Ray> rays, std::span<RayHi
       break;
     }
     case RayBatching::kPacket16: {
-      RTCRayHit16 p;
+      // Embree requires the packet and its valid mask aligned to the packet size (64 bytes).
+      alignas(64) RTCRayHit16 p;
       for (size_t first = 0; first < rays.size(); first += 16) {
         const size_t n = std::min<size_t>(16, rays.size() - first);
-        int valid[16];
+        alignas(64) int valid[16];
         for (size_t k = 0; k < 16; ++k) {
           const bool ok = k < n && castable(rays[first + k]);
           valid[k] = ok ? -1 : 0;
