@@ -26,6 +26,8 @@ endif()
 if(SPHERIG_SANITIZE)
   add_compile_options(-fsanitize=${SPHERIG_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${SPHERIG_SANITIZE})
+  # gcc 12 reports false maybe-uninitialized warnings inside OpenMesh/Eigen under sanitizers.
+  add_compile_options(-Wno-maybe-uninitialized)
 endif()
 
 find_package(glm REQUIRED)

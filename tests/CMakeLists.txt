@@ -20,6 +20,8 @@ if(SPHERIG_TESTS)
     SOURCES
       lib/mesh_topology_test.cpp
       lib/region_axis_test.cpp
+      lib/ray_caster_test.cpp
+      lib/disk_traversal_test.cpp
     LIBS spherig_core)
   spherig_test(skinning_tests
     SOURCES
