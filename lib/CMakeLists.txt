@@ -1,6 +1,9 @@
 # Geometry core: no animation. Third-party headers (OpenMesh, Embree, Ceres) stay in src/.
 add_library(spherig_core
+  src/mesh_query.cpp
   src/mesh_topology.cpp
+  src/metrics.cpp
+  src/surface_sampling.cpp
 )
 target_include_directories(spherig_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(spherig_core

@@ -17,7 +17,8 @@ endfunction()
 
 if(SPHERIG_TESTS)
   spherig_test(lib_tests
-    SOURCES lib/mesh_topology_test.cpp
+    SOURCES lib/mesh_query_test.cpp lib/mesh_topology_test.cpp lib/metrics_test.cpp
+            lib/surface_sampling_test.cpp
     LIBS spherig_core)
 endif()
 

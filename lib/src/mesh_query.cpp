@@ -1,0 +1,279 @@
+// Point queries on Embree 3 (rtcPointQuery for distances; rtcIntersect1 with an intersection
+// filter that records every hit for the signed crossing number of METRICS.md "Inside the
+// mesh"). Closest point on a triangle: Ericson, "Real-Time Collision Detection", 2005, §5.1.5.
+#include "spherig/mesh_query.h"
+
+#include <embree3/rtcore.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include <glm/geometric.hpp>
+
+#include "spherig/mesh_topology.h"
+
+namespace spherig {
+namespace {
+
+glm::vec3 closest_point_on_triangle(const glm::vec3& p, const glm::vec3& a, const glm::vec3& b,
+                                    const glm::vec3& c) {
+  const glm::vec3 ab = b - a, ac = c - a, ap = p - a;
+  const float d1 = glm::dot(ab, ap), d2 = glm::dot(ac, ap);
+  if (d1 <= 0.0f && d2 <= 0.0f) return a;
+  const glm::vec3 bp = p - b;
+  const float d3 = glm::dot(ab, bp), d4 = glm::dot(ac, bp);
+  if (d3 >= 0.0f && d4 <= d3) return b;
+  const float vc = d1 * d4 - d3 * d2;
+  if (vc <= 0.0f && d1 >= 0.0f && d3 <= 0.0f) return a + (d1 / (d1 - d3)) * ab;
+  const glm::vec3 cp = p - c;
+  const float d5 = glm::dot(ab, cp), d6 = glm::dot(ac, cp);
+  if (d6 >= 0.0f && d5 <= d6) return c;
+  const float vb = d5 * d2 - d1 * d6;
+  if (vb <= 0.0f && d2 >= 0.0f && d6 <= 0.0f) return a + (d2 / (d2 - d6)) * ac;
+  const float va = d3 * d6 - d5 * d4;
+  if (va <= 0.0f && (d4 - d3) >= 0.0f && (d5 - d6) >= 0.0f)
+    return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
+  // Inside the face; a degenerate triangle ends here only with denom 0, caught below.
+  const float denom = va + vb + vc;
+  if (!(denom > 0.0f)) return a;
+  const float v = vb / denom, w = vc / denom;
+  return a + ab * v + ac * w;
+}
+
+struct Hit {
+  float t;
+  int sign;
+  uint32_t triangle;
+};
+
+// The hits of one ray; the first kInline need no allocation.
+struct HitList {
+  static constexpr size_t kInline = 64;
+  Hit inline_hits[kInline];
+  std::vector<Hit> overflow;
+  size_t size = 0;
+  void push(const Hit& h) {
+    if (size < kInline) inline_hits[size] = h;
+    else overflow.push_back(h);
+    ++size;
+  }
+  Hit& operator[](size_t i) { return i < kInline ? inline_hits[i] : overflow[i - kInline]; }
+};
+
+}  // namespace
+
+struct MeshQuery::Impl {
+  TriangleMesh mesh;
+  std::vector<glm::uvec3> welded;  // triangles over welded vertex ids
+  std::array<glm::vec3, 3> directions;
+  float merge_tolerance = 0.0f;  // along-ray distance under which two hits may be one crossing
+  RTCDevice device = nullptr;
+  RTCScene scene = nullptr;
+  std::string embree_error;
+
+  ~Impl() {
+    if (scene) rtcReleaseScene(scene);
+    if (device) rtcReleaseDevice(device);
+  }
+
+  bool share_vertex(uint32_t s, uint32_t t) const {
+    const glm::uvec3 a = welded[s], b = welded[t];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        if (a[i] == b[j]) return true;
+    return false;
+  }
+};
+
+namespace {
+
+struct IntersectContext {
+  RTCIntersectContext base;  // first member: Embree hands this pointer back to the filter
+  const MeshQuery::Impl* impl;
+  glm::vec3 direction;
+  HitList* hits;
+};
+
+void record_hit(const RTCFilterFunctionNArguments* args) {
+  const auto* context = reinterpret_cast<const IntersectContext*>(args->context);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] != -1) continue;
+    const uint32_t prim = RTCHitN_primID(args->hit, args->N, i);
+    const glm::uvec3 t = context->impl->mesh.triangles[prim];
+    const auto& p = context->impl->mesh.positions;
+    const glm::vec3 n = glm::cross(p[t.y] - p[t.x], p[t.z] - p[t.x]);
+    const float dot = glm::dot(n, context->direction);
+    const int sign = dot > 0.0f ? 1 : (dot < 0.0f ? -1 : 0);
+    context->hits->push(Hit{RTCRayN_tfar(args->ray, args->N, i), sign, prim});
+    args->valid[i] = 0;  // reject, so traversal goes on to every further hit
+  }
+}
+
+bool closest_point_callback(RTCPointQueryFunctionArguments* args) {
+  const auto* impl = static_cast<const MeshQuery::Impl*>(args->userPtr);
+  const glm::uvec3 t = impl->mesh.triangles[args->primID];
+  const auto& p = impl->mesh.positions;
+  const glm::vec3 q(args->query->x, args->query->y, args->query->z);
+  const float d = glm::distance(q, closest_point_on_triangle(q, p[t.x], p[t.y], p[t.z]));
+  if (d < args->query->radius) {
+    args->query->radius = d;
+    return true;
+  }
+  return false;
+}
+
+void embree_error_callback(void* user, RTCError, const char* message) {
+  auto* out = static_cast<std::string*>(user);
+  if (out->empty()) *out = message ? message : "unknown error";
+}
+
+}  // namespace
+
+Result<MeshQuery> MeshQuery::build(const TriangleMesh& mesh) {
+  const auto& p = mesh.positions;
+  for (size_t i = 0; i < p.size(); ++i) {
+    if (!std::isfinite(p[i].x) || !std::isfinite(p[i].y) || !std::isfinite(p[i].z))
+      return Error{"positions[" + std::to_string(i) + "]: not finite"};
+  }
+  for (size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const glm::uvec3 tri = mesh.triangles[t];
+    if (tri.x >= p.size() || tri.y >= p.size() || tri.z >= p.size())
+      return Error{"triangles[" + std::to_string(t) + "]: index out of range (" +
+                   std::to_string(p.size()) + " positions)"};
+  }
+
+  auto impl = std::make_unique<Impl>();
+  impl->mesh = mesh;
+  const std::vector<uint32_t> weld = weld_identical_positions(mesh.positions);
+  impl->welded.reserve(mesh.triangles.size());
+  for (const glm::uvec3& t : mesh.triangles) impl->welded.push_back({weld[t.x], weld[t.y], weld[t.z]});
+  for (int i = 0; i < 3; ++i) impl->directions[i] = glm::normalize(kInsideRayDirections[i]);
+  glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+  for (const glm::vec3& v : p) lo = glm::min(lo, v), hi = glm::max(hi, v);
+  impl->merge_tolerance = p.empty() ? 0.0f : 1e-5f * glm::distance(lo, hi);
+
+  impl->device = rtcNewDevice(nullptr);
+  if (!impl->device)
+    return Error{"embree: cannot create device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")"};
+  rtcSetDeviceErrorFunction(impl->device, embree_error_callback, &impl->embree_error);
+  impl->scene = rtcNewScene(impl->device);
+  if (impl->scene) {
+    rtcSetSceneFlags(impl->scene, RTC_SCENE_FLAG_ROBUST);
+    if (!mesh.triangles.empty()) {
+      RTCGeometry geometry = rtcNewGeometry(impl->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+      if (geometry) {
+        auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
+            geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), p.size()));
+        auto* indices = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(
+            geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t),
+            mesh.triangles.size()));
+        if (vertices && indices) {
+          for (size_t i = 0; i < p.size(); ++i)
+            vertices[3 * i] = p[i].x, vertices[3 * i + 1] = p[i].y, vertices[3 * i + 2] = p[i].z;
+          for (size_t t = 0; t < mesh.triangles.size(); ++t)
+            for (int k = 0; k < 3; ++k) indices[3 * t + k] = mesh.triangles[t][k];
+        }
+        rtcSetGeometryIntersectFilterFunction(geometry, record_hit);
+        rtcSetGeometryPointQueryFunction(geometry, closest_point_callback);
+        rtcCommitGeometry(geometry);
+        rtcAttachGeometry(impl->scene, geometry);
+        rtcReleaseGeometry(geometry);
+      }
+    }
+    rtcCommitScene(impl->scene);
+  }
+  if (!impl->embree_error.empty() || !impl->scene || rtcGetDeviceError(impl->device) != RTC_ERROR_NONE)
+    return Error{"embree: " + (impl->embree_error.empty() ? std::string("scene build failed") : impl->embree_error)};
+  return MeshQuery(std::move(impl));
+}
+
+MeshQuery::MeshQuery(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+MeshQuery::MeshQuery(MeshQuery&&) noexcept = default;
+MeshQuery& MeshQuery::operator=(MeshQuery&&) noexcept = default;
+MeshQuery::~MeshQuery() = default;
+
+const TriangleMesh& MeshQuery::mesh() const { return impl_->mesh; }
+
+float MeshQuery::distance(const glm::vec3& p) const {
+  RTCPointQuery query;
+  query.x = p.x, query.y = p.y, query.z = p.z;
+  query.time = 0.0f;
+  query.radius = std::numeric_limits<float>::infinity();
+  RTCPointQueryContext context;
+  rtcInitPointQueryContext(&context);
+  rtcPointQuery(impl_->scene, &query, &context, nullptr, const_cast<Impl*>(impl_.get()));
+  return query.radius;
+}
+
+void MeshQuery::distances(std::span<const glm::vec3> points, std::span<float> out) const {
+  for (size_t i = 0; i < points.size() && i < out.size(); ++i) out[i] = distance(points[i]);
+}
+
+int MeshQuery::crossing_number(const glm::vec3& p, int ray) const {
+  HitList hits;
+  IntersectContext context;
+  rtcInitIntersectContext(&context.base);
+  context.impl = impl_.get();
+  context.direction = impl_->directions[size_t(ray)];
+  context.hits = &hits;
+
+  RTCRayHit rayhit;
+  rayhit.ray.org_x = p.x, rayhit.ray.org_y = p.y, rayhit.ray.org_z = p.z;
+  rayhit.ray.dir_x = context.direction.x, rayhit.ray.dir_y = context.direction.y,
+  rayhit.ray.dir_z = context.direction.z;
+  rayhit.ray.tnear = 0.0f;
+  rayhit.ray.tfar = std::numeric_limits<float>::infinity();
+  rayhit.ray.time = 0.0f;
+  rayhit.ray.mask = 0xFFFFFFFFu;
+  rayhit.ray.id = 0;
+  rayhit.ray.flags = 0;
+  rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rayhit.hit.primID = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(impl_->scene, &context.base, &rayhit);
+
+  // Sort by distance (insertion sort: a handful of hits), then count each crossing once:
+  // a hit is the same crossing as an earlier counted one when it has the same sign, lies
+  // within the merge tolerance along the ray and its triangle is that triangle or shares a
+  // (welded) vertex with it, which is what an edge or vertex hit reported twice looks like.
+  for (size_t i = 1; i < hits.size; ++i) {
+    const Hit h = hits[i];
+    size_t j = i;
+    for (; j > 0 && (hits[j - 1].t > h.t || (hits[j - 1].t == h.t && hits[j - 1].triangle > h.triangle)); --j)
+      hits[j] = hits[j - 1];
+    hits[j] = h;
+  }
+  int count = 0;
+  size_t counted = 0;  // hits[0, counted) are the counted crossings, compacted in place
+  for (size_t i = 0; i < hits.size; ++i) {
+    const Hit h = hits[i];
+    if (h.sign == 0) continue;
+    bool duplicate = false;
+    for (size_t j = counted; j-- > 0 && h.t - hits[j].t <= impl_->merge_tolerance;) {
+      if (hits[j].sign == h.sign &&
+          (hits[j].triangle == h.triangle || impl_->share_vertex(hits[j].triangle, h.triangle))) {
+        duplicate = true;
+        break;
+      }
+    }
+    if (duplicate) continue;
+    hits[counted++] = h;
+    count += h.sign;
+  }
+  return count;
+}
+
+bool MeshQuery::inside(const glm::vec3& p) const {
+  const bool a = crossing_number(p, 0) > 0;
+  const bool b = crossing_number(p, 1) > 0;
+  if (a == b) return a;
+  return crossing_number(p, 2) > 0;
+}
+
+void MeshQuery::inside(std::span<const glm::vec3> points, std::span<uint8_t> out) const {
+  for (size_t i = 0; i < points.size() && i < out.size(); ++i) out[i] = inside(points[i]) ? 1 : 0;
+}
+
+}  // namespace spherig

@@ -1,0 +1,1 @@
+#include "spherig/metrics.h"
