@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <numbers>
 #include <string>
 
 #include <glm/geometric.hpp>
@@ -186,11 +185,19 @@ float bounding_box_diagonal(const TriangleMesh& mesh) {
   return glm::distance(lo, hi);
 }
 
-glm::vec3 fibonacci_point(uint32_t i, uint32_t count) {
-  const double z = 1.0 - (2.0 * i + 1.0) / count;
-  const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
-  const double phi = i * std::numbers::pi * (3.0 - std::sqrt(5.0));
-  return glm::vec3(float(rho * std::cos(phi)), float(rho * std::sin(phi)), float(z));
+void fibonacci_points(std::span<glm::vec3> out) {
+  // cos and sin of the golden angle π(3 − √5), correctly rounded.
+  constexpr double kCos = -0.7373688780783197, kSin = 0.6754902942615238;
+  double c = 1.0, s = 0.0;
+  const double n = double(out.size());
+  for (size_t i = 0; i < out.size(); ++i) {
+    const double z = 1.0 - (2.0 * double(i) + 1.0) / n;
+    const double rho = std::sqrt(std::max(0.0, 1.0 - z * z));
+    out[i] = glm::vec3(float(rho * c), float(rho * s), float(z));
+    const double next_c = c * kCos - s * kSin;
+    s = s * kCos + c * kSin;
+    c = next_c;
+  }
 }
 
 Result<SphereSetMetrics> evaluate_sphere_set(const TriangleMesh& mesh, std::span<const Sphere> spheres,
@@ -238,7 +245,7 @@ Result<SphereSetMetrics> evaluate_sphere_set(const TriangleMesh& mesh, std::span
 
   // Spheres -> mesh: Fibonacci points on the union's boundary outside the mesh.
   std::vector<glm::vec3> unit(options.fibonacci_points);
-  for (uint32_t j = 0; j < unit.size(); ++j) unit[j] = fibonacci_point(j, options.fibonacci_points);
+  fibonacci_points(unit);
   double overhang_max = 0.0, overhang_sum = 0.0;
   for (uint32_t k = 0; k < spheres.size(); ++k) {
     for (const glm::vec3& f : unit) {

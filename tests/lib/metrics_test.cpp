@@ -58,9 +58,11 @@ TEST(EvaluateSphereSet, CircumsphereOfIcosphereCoversAllAndOverhangsByTheChordGa
   }
   auto query = MeshQuery::build(mesh);
   ASSERT_TRUE(query.ok());
+  std::vector<glm::vec3> unit(256);
+  fibonacci_points(unit);
   double max_gap = 0.0, sum_gap = 0.0;
   for (uint32_t j = 0; j < 256; ++j) {
-    const glm::vec3 q = r * fibonacci_point(j, 256);
+    const glm::vec3 q = r * unit[j];
     ASSERT_NEAR(glm::length(q), r, 1e-6);
     const double d = query.value().distance(q);
     max_gap = std::max(max_gap, d), sum_gap += d;
@@ -124,9 +126,11 @@ TEST(EvaluateSphereSet, BallAroundBoxHasIouOfVolumeRatio) {
   EXPECT_EQ(m.uncovered_max, 0.0f);
   EXPECT_EQ(m.overhang_points, 256u);
   // Overhang reference: distance from the Fibonacci points to the box, in closed form.
+  std::vector<glm::vec3> unit(256);
+  fibonacci_points(unit);
   double max_d = 0.0, sum_d = 0.0;
   for (uint32_t j = 0; j < 256; ++j) {
-    const glm::dvec3 p = glm::dvec3(s.center + s.radius * fibonacci_point(j, 256));
+    const glm::dvec3 p = glm::dvec3(s.center + s.radius * unit[j]);
     const glm::dvec3 outside = glm::max(glm::dvec3(0.0), glm::max(-p, p - glm::dvec3(2, 1.5, 1)));
     max_d = std::max(max_d, glm::length(outside)), sum_d += glm::length(outside);
   }
@@ -262,6 +266,21 @@ TEST(EvaluateSphereSet, SameInputSameBitsAndGivenSamplesMatchDrawnOnes) {
   }
   EXPECT_GT(a.value().overhang_points, 0u);
   EXPECT_LT(a.value().coverage[0], 1.0);
+}
+
+TEST(FibonacciPoints, MatchTheClosedFormAndSpreadEvenly) {
+  std::vector<glm::vec3> p(256);
+  fibonacci_points(p);
+  glm::dvec3 mean(0.0);
+  for (size_t i = 0; i < p.size(); ++i) {
+    const double z = 1.0 - (2.0 * i + 1.0) / 256, phi = i * kPi * (3.0 - std::sqrt(5.0));
+    const double rho = std::sqrt(1 - z * z);
+    EXPECT_NEAR(p[i].x, rho * std::cos(phi), 1e-6);
+    EXPECT_NEAR(p[i].y, rho * std::sin(phi), 1e-6);
+    EXPECT_NEAR(p[i].z, z, 1e-7);
+    mean += glm::dvec3(p[i]) / 256.0;
+  }
+  EXPECT_LT(glm::length(mean), 0.01);
 }
 
 TEST(EvaluateSphereSet, ReportsLengthsAsPercentOfTheGivenDiagonal) {

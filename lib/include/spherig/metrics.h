@@ -31,9 +31,10 @@ struct MetricsOptions {
   bool voxel_preclassification = true;
 };
 
-// Monte Carlo volume figures. Counts are of the volume points (uniform in the padded joint
-// bounding box of mesh and spheres); a point is "in mesh" by MeshQuery::inside and "in
-// union" when some sphere holds it (‖p − c‖ ≤ r).
+// Monte Carlo volume figures. Counts are of the volume points, uniform in the joint bounding
+// box of mesh and spheres grown by volume_padding·D on every side (x, y, z drawn in that
+// order from Random(volume_seed)); a point is "in mesh" by MeshQuery::inside and "in union"
+// when some sphere holds it (‖p − c‖ ≤ r).
 struct VolumeMetrics {
   double outside = 0.0;  // vol(union ∖ mesh) / vol(mesh)
   double covered = 0.0;  // vol(union ∩ mesh) / vol(mesh)
@@ -52,7 +53,9 @@ struct SphereSetMetrics {
   std::vector<double> coverage;          // share in [0, 1] of samples within ε·D of the union
   float uncovered_max = 0.0f;   // mesh → spheres: max over samples of max(0, min_k(‖p−c_k‖−r_k))
   float uncovered_mean = 0.0f;  // the mean of the same
-  uint32_t overhang_points = 0;  // Fibonacci points outside the mesh and inside no other sphere
+  // Fibonacci points outside the mesh and inside no other sphere (strictly: a point on
+  // another sphere's surface is still on the union's boundary).
+  uint32_t overhang_points = 0;
   float overhang_max = 0.0f;     // spheres → mesh: their distance to the surface (0 if none)
   float overhang_mean = 0.0f;
   float hausdorff = 0.0f;  // max(uncovered_max, overhang_max)
@@ -65,9 +68,10 @@ struct SphereSetMetrics {
 // given the rest pose); 0 for a mesh without triangles.
 float bounding_box_diagonal(const TriangleMesh& mesh);
 
-// The i-th of `count` Fibonacci points on the unit sphere: z = 1 − (2i + 1)/count,
-// azimuth i·π(3 − √5).
-glm::vec3 fibonacci_point(uint32_t i, uint32_t count);
+// The Fibonacci points on the unit sphere, out.size() of them: point i has
+// z = 1 − (2i + 1)/n and azimuth i·π(3 − √5), the azimuth advanced by a fixed rotation
+// (no libm trigonometry, so the bits are the same everywhere).
+void fibonacci_points(std::span<glm::vec3> out);
 
 // METRICS.md figures of `spheres` against `mesh` (any pose) with `diagonal` = D of the rest
 // pose, drawing options.surface_samples samples on `mesh`. Errors: bad mesh (indices,
