@@ -123,12 +123,16 @@ Status validate(const TriangleMesh& mesh, std::span<const Sphere> spheres, float
   return {};
 }
 
-glm::vec3 bbox_lo(const TriangleMesh& mesh, glm::vec3* hi) {
-  glm::vec3 lo(std::numeric_limits<float>::max());
-  *hi = glm::vec3(-std::numeric_limits<float>::max());
+struct Box {
+  glm::vec3 lo{std::numeric_limits<float>::max()}, hi{-std::numeric_limits<float>::max()};
+};
+
+// Bounds of the positions the triangles use.
+Box triangle_bounds(const TriangleMesh& mesh) {
+  Box b;
   for (const glm::uvec3& t : mesh.triangles)
-    for (int k = 0; k < 3; ++k) lo = glm::min(lo, mesh.positions[t[k]]), *hi = glm::max(*hi, mesh.positions[t[k]]);
-  return lo;
+    for (int k = 0; k < 3; ++k) b.lo = glm::min(b.lo, mesh.positions[t[k]]), b.hi = glm::max(b.hi, mesh.positions[t[k]]);
+  return b;
 }
 
 // Inside classification of the volume points, per point or, where allowed, per empty cell.
@@ -180,9 +184,8 @@ class VolumeClassifier {
 
 float bounding_box_diagonal(const TriangleMesh& mesh) {
   if (mesh.triangles.empty()) return 0.0f;
-  glm::vec3 hi;
-  const glm::vec3 lo = bbox_lo(mesh, &hi);
-  return glm::distance(lo, hi);
+  const Box b = triangle_bounds(mesh);
+  return glm::distance(b.lo, b.hi);
 }
 
 void fibonacci_points(std::span<glm::vec3> out) {
@@ -263,11 +266,10 @@ Result<SphereSetMetrics> evaluate_sphere_set(const TriangleMesh& mesh, std::span
 
   if (options.volume_points == 0) return m;
   VolumeMetrics v;
-  glm::vec3 hi;
-  glm::vec3 lo = bbox_lo(mesh, &hi);
-  for (const Sphere& s : spheres) lo = glm::min(lo, s.center - s.radius), hi = glm::max(hi, s.center + s.radius);
+  Box box = triangle_bounds(mesh);
+  for (const Sphere& s : spheres) box.lo = glm::min(box.lo, s.center - s.radius), box.hi = glm::max(box.hi, s.center + s.radius);
   const float pad = options.volume_padding * diagonal;
-  v.box_min = lo - pad, v.box_max = hi + pad;
+  v.box_min = box.lo - pad, v.box_max = box.hi + pad;
   const glm::dvec3 origin(v.box_min), extent = glm::dvec3(v.box_max) - glm::dvec3(v.box_min);
   VolumeClassifier classifier(query, v.box_min, v.box_max, options.volume_points,
                               options.voxel_preclassification && analyze_topology(mesh).two_manifold());
