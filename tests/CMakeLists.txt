@@ -22,6 +22,9 @@ if(SPHERIG_TESTS)
       lib/region_axis_test.cpp
       lib/ray_caster_test.cpp
       lib/disk_traversal_test.cpp
+      lib/mesh_query_test.cpp
+      lib/metrics_test.cpp
+      lib/surface_sampling_test.cpp
     LIBS spherig_core)
   spherig_test(skinning_tests
     SOURCES

@@ -91,7 +91,7 @@ TEST(RayCaster, RaysFromInsideCubeExitAtNearestSlab) {
 TEST(RayCaster, RayOnlySeesTheRegionItAsksFor) {
   // Box A (label 5) at x in [0, 1], box B (label 9) at x in [2, 3]; a ray along +x crosses both.
   TriangleMesh m = test::box({0, 0, 0}, {1, 1, 1});
-  test::append(m, test::box({2, 0, 0}, {3, 1, 1}));
+  m = test::merged(m, test::box({2, 0, 0}, {3, 1, 1}));
   std::vector<uint32_t> labels(24, 5);
   std::fill(labels.begin() + 12, labels.end(), 9u);
   const RayCaster rc = make(m, labels);
