@@ -1,6 +1,7 @@
 # Geometry core: no animation. Third-party headers (OpenMesh, Embree, Ceres) stay in src/.
 add_library(spherig_core
   src/mesh_topology.cpp
+  src/min_ball.cpp
 )
 target_include_directories(spherig_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(spherig_core

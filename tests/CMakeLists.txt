@@ -18,6 +18,7 @@ endfunction()
 if(SPHERIG_TESTS)
   spherig_test(lib_tests
     SOURCES lib/mesh_topology_test.cpp
+            lib/min_ball_test.cpp
     LIBS spherig_core)
 endif()
 
