@@ -19,6 +19,7 @@ if(SPHERIG_TESTS)
   spherig_test(lib_tests
     SOURCES lib/mesh_topology_test.cpp
             lib/min_ball_test.cpp
+            lib/sphere_fit_test.cpp
     LIBS spherig_core)
 endif()
 

@@ -14,6 +14,7 @@
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include "float_sphere.h"
 #include "spherig/random.h"
 
 namespace spherig {
@@ -202,17 +203,7 @@ Result<MinBall> min_ball(std::span<const glm::vec3> points, std::span<const uint
 
   // Radius about the rounded centre: the farthest point, rounded up, so containment holds in
   // float even where the slack or a degenerate support let the ball fall a hair short.
-  out.sphere.center = glm::vec3(b.center);
-  const dvec3 c(out.sphere.center);
-  double r2 = 0.0;
-  for (uint32_t i = 0; i < n; ++i) {
-    const dvec3 d = dvec3(points[i]) - c;
-    r2 = std::max(r2, glm::dot(d, d));
-  }
-  const double r = std::sqrt(r2);
-  float rf = float(r);
-  if (double(rf) < r) rf = std::nextafter(rf, std::numeric_limits<float>::infinity());
-  out.sphere.radius = rf;
+  out.sphere = detail::float_sphere(b.center, points);
   out.support = b.support;
   out.support_size = b.support_size;
   return out;

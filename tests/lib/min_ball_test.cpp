@@ -110,7 +110,7 @@ TEST(MinBall, MatchesBruteForceOnRandomSmallSets) {
     const MinBall b = ball(pts);
     const double ref = brute_force_radius(pts);
     EXPECT_NEAR(b.sphere.radius, ref, 1e-5 * (1 + ref)) << "trial " << trial << " n " << n;
-    expect_contains_all(b, pts, 1e-6);
+    expect_contains_all(b, pts, 0.0);
     ASSERT_GE(b.support_size, 1u);
     ASSERT_LE(b.support_size, std::min(4u, n));
   }
@@ -128,7 +128,7 @@ TEST(MinBall, MatchesBruteForceOnRandomCoplanarSets) {
     const MinBall b = ball(pts);
     const double ref = brute_force_radius(pts);
     EXPECT_NEAR(b.sphere.radius, ref, 1e-5 * (1 + ref)) << "trial " << trial;
-    expect_contains_all(b, pts, 1e-6);
+    expect_contains_all(b, pts, 0.0);
   }
 }
 
@@ -211,7 +211,7 @@ TEST(MinBall, CollinearPointsGiveTheDiametralBallOfTheExtremes) {
   const MinBall b = ball(line);
   EXPECT_NEAR(b.sphere.radius, 4.0, 1e-5);
   EXPECT_NEAR(glm::distance(b.sphere.center, a + 4.0f * d), 0.0f, 1e-5f);
-  expect_contains_all(b, line, 1e-6);
+  expect_contains_all(b, line, 0.0);
 }
 
 TEST(MinBall, CocircularPointsGiveTheCircle) {
@@ -222,7 +222,7 @@ TEST(MinBall, CocircularPointsGiveTheCircle) {
   const MinBall b = ball(circle);
   EXPECT_NEAR(b.sphere.radius, 2.0, 1e-6);
   EXPECT_NEAR(glm::distance(b.sphere.center, glm::vec3(0, 0, 1)), 0.0f, 1e-6f);
-  expect_contains_all(b, circle, 1e-7);
+  expect_contains_all(b, circle, 0.0);
 }
 
 TEST(MinBall, LargeSetsAreContainedAndNoLargerThanMeanCentredBall) {
@@ -235,7 +235,7 @@ TEST(MinBall, LargeSetsAreContainedAndNoLargerThanMeanCentredBall) {
       p.x += p.y * p.y * 2;
     }
     const MinBall b = ball(pts);
-    expect_contains_all(b, pts, 1e-5);
+    expect_contains_all(b, pts, 0.0);
     dvec3 mean(0);
     for (const auto& p : pts) mean += dvec3(p);
     mean /= double(pts.size());
