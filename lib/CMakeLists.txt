@@ -4,6 +4,7 @@ add_library(spherig_core
   src/min_ball.cpp
   src/sphere_fit.cpp
   src/float_sphere.cpp
+  src/level_selection.cpp
 )
 target_include_directories(spherig_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(spherig_core

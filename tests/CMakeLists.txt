@@ -20,6 +20,7 @@ if(SPHERIG_TESTS)
     SOURCES lib/mesh_topology_test.cpp
             lib/min_ball_test.cpp
             lib/sphere_fit_test.cpp
+            lib/level_selection_test.cpp
     LIBS spherig_core)
 endif()
 
