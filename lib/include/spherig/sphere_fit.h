@@ -18,7 +18,8 @@ namespace spherig {
 enum class FitMethod : uint8_t {
   kM1,   // centre = mean of the arc's points, radius = farthest point
   kM2,   // Welzl's minimum enclosing ball
-  kM1A,  // M1, then the paper's adjustment (adjust_m1)
+  kM1A,  // M1, then the paper's adjustment (adjust_m1); with p = 1 the arc mean is the disk
+         // centre, so it equals M1 (the paper allows it for p >= 2 only)
 };
 
 // The disk a level was cast from: its centre and the orthonormal basis of its plane.
@@ -55,7 +56,7 @@ Sphere fit_m1(std::span<const glm::vec3> points);
 // is kept only if its F (seed_error) is <= that of `m1`, else `m1` is returned unchanged.
 // So: every point is inside, the radius never grows, F never rises. Trying both orders keeps
 // the result independent of which basis vector is u0. `m1` should be fit_m1(points); u0, u1
-// orthonormal (fit_arcs checks). Cost: about 400 distance evaluations per point.
+// orthonormal (fit_arcs checks). Cost: about 500 distance evaluations per point.
 Sphere adjust_m1(const Sphere& m1, std::span<const glm::vec3> points, const DiskFrame& disk);
 
 // Seed error per METRICS.md over a sphere's defining points: f_i = r - |c - s_i| (negative =
