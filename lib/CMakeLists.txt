@@ -7,6 +7,12 @@ add_library(spherig_core
   src/disk_traversal.cpp
   src/metrics.cpp
   src/surface_sampling.cpp
+  src/min_ball.cpp
+  src/sphere_fit.cpp
+  src/float_sphere.cpp
+  src/level_selection.cpp
+  src/gap_fill.cpp
+  src/body_fit.cpp
 )
 target_include_directories(spherig_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(spherig_core

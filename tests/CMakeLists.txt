@@ -25,6 +25,10 @@ if(SPHERIG_TESTS)
       lib/mesh_query_test.cpp
       lib/metrics_test.cpp
       lib/surface_sampling_test.cpp
+      lib/min_ball_test.cpp
+      lib/sphere_fit_test.cpp
+      lib/level_selection_test.cpp
+      lib/body_fit_test.cpp
     LIBS spherig_core)
   spherig_test(skinning_tests
     SOURCES

@@ -1,0 +1,73 @@
+// Fitting a whole body in the rest pose (DESIGN.md §1–2): every region is traversed by a disk
+// of rays along its own axis, each level's contact points are split into arcs and bounded by
+// spheres (M1, M2 or M1-A), levels are kept by penetration depth, then the gaps are closed and
+// the sphere budget is honoured.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "spherig/mesh.h"
+#include "spherig/region_axis.h"
+#include "spherig/result.h"
+#include "spherig/sphere_set.h"
+
+namespace spherig {
+
+// How one region is traversed.
+struct RegionFitSpec {
+  uint32_t label = 0;        // region label in the per-triangle labels
+  RegionAxis axis;           // traversal axis, e.g. principal_axis()
+  uint32_t per_level = 1;    // p: arcs (spheres) per level; must divide the ray count
+  uint32_t max_spheres = 0;  // budget of this region; 0 = none
+};
+
+struct BodyFitOptions {
+  uint32_t rays = 80;               // N_r per disk, >= 3
+  float delta = 0.0f;               // level step δ (model units); 0 = default_delta per region
+  FitMethod method = FitMethod::kM2;
+  float pd = 0.3f;                  // penetration depth in [0, 1)
+  bool gap_fill = true;             // close gaps after the paper's levels
+  float coverage_epsilon = 0.005f;  // as a fraction of the bounding-box diagonal D
+  float coverage_target = 0.995f;   // share of gap samples the gap pass aims to cover
+  uint32_t max_spheres = 0;         // total budget; 0 = none
+  uint32_t gap_samples = 20000;     // the gap pass's own surface samples
+  uint64_t gap_seed = 3;            // their seed (not METRICS.md's 1, so figures stay honest)
+  uint32_t min_arc_hits = 3;        // an arc with fewer hits gets no sphere at that level
+};
+
+// What the traversal of one region did.
+struct RegionFitReport {
+  uint32_t label = 0;
+  float delta = 0.0f;
+  uint32_t levels = 0;        // levels cast
+  uint32_t kept_levels = 0;   // levels whose spheres were kept
+  uint32_t rays = 0;          // rays cast
+  uint32_t misses = 0;        // rays that hit nothing (holes, open ends, region borders)
+  uint32_t spheres = 0;       // spheres in the final set (levels and gap spheres)
+  std::vector<glm::vec3> centreline;
+};
+
+struct BodyFit {
+  SphereSet set;
+  std::vector<RegionFitReport> regions;  // in the order of the specs
+  float diagonal = 0.0f;                 // D of the mesh's bounding box
+  uint32_t level_spheres = 0;            // spheres from the paper's levels
+  uint32_t gap_spheres = 0;              // added by the gap pass
+  uint32_t removed_for_budget = 0;
+  double sample_coverage_levels = 0.0;   // gap-sample coverage after the levels
+  double sample_coverage_final = 0.0;    // and at the end
+};
+
+// Checks options and specs (ray count, p dividing it, PD range, δ, budgets: the total must
+// allow one sphere per region). The message names the parameter.
+Status validate_body_fit(std::span<const RegionFitSpec> regions, const BodyFitOptions& options);
+
+// Fits `mesh` (one label per triangle). Regions without triangles get no sphere. Output order:
+// by spec order, then level, then arc; gap spheres follow the level spheres of their region.
+// Deterministic. Errors: invalid options, labels of the wrong size, a non-finite mesh.
+Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> labels,
+                         std::span<const RegionFitSpec> regions, const BodyFitOptions& options);
+
+}  // namespace spherig

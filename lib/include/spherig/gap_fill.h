@@ -1,0 +1,64 @@
+// Closing the gaps the paper's method leaves (DESIGN.md §1.10): surface samples that no sphere
+// covers get a sphere of their own, grown from the sample inwards until it touches the surface
+// elsewhere, until coverage reaches a target or the sphere budget is spent; and the budget
+// itself, enforced by removing the spheres that cover least on their own.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "spherig/mesh.h"
+#include "spherig/result.h"
+#include "spherig/sphere_set.h"
+
+namespace spherig {
+
+class RayCaster;
+class MeshQuery;
+
+// Surface samples (the gap pass's own, not METRICS.md's) with what the pass needs of them.
+struct CoverageSamples {
+  std::vector<SurfaceSample> samples;
+  std::vector<glm::vec3> points;
+  std::vector<glm::vec3> normals;   // unit outward triangle normals
+  std::vector<uint32_t> regions;    // region label of the sample's triangle
+};
+
+// `count` samples drawn with `seed` (uniform by area), with normals and regions.
+Result<CoverageSamples> coverage_samples(const TriangleMesh& mesh, std::span<const uint32_t> labels,
+                                         uint32_t count, uint64_t seed);
+
+struct GapFillOptions {
+  float epsilon = 0.0f;             // covered: within epsilon of some sphere (model units)
+  float coverage_target = 0.995f;   // stop once this share of samples is covered
+  uint32_t max_spheres = 0;         // total budget including existing spheres; 0 = unlimited
+  std::span<const uint32_t> region_budget;  // per region label; 0 or absent = unlimited
+  uint32_t max_contacts = 16;       // defining points kept per gap sphere
+};
+
+struct GapFillStats {
+  double coverage_before = 0.0;  // share of samples covered on entry
+  double coverage_after = 0.0;
+  uint32_t added = 0;
+  uint32_t unfixable = 0;  // uncovered samples whose inward ray found no opposite wall
+};
+
+// Adds gap spheres to `set` (appended, level kGapLevel, method kM1). Each new sphere touches
+// the worst-covered sample p: its centre lies on p's inward normal and its radius is the
+// largest for which the ball stays inside the surface (bisection on `query` distances, capped
+// by half the chord to the opposite wall found with `caster`). Its defining points are p and
+// the samples it covers (at most max_contacts, spread over it).
+Result<GapFillStats> close_gaps(const TriangleMesh& mesh, const RayCaster& caster, const MeshQuery& query,
+                                const CoverageSamples& samples, const GapFillOptions& options, SphereSet& set);
+
+// Removes spheres until every region is within its budget and the total within max_spheres
+// (0 = unlimited), each time the sphere that alone covers the fewest samples (ties: the
+// last one in the set). Returns how many were removed. Order of the rest is kept.
+uint32_t enforce_budget(const CoverageSamples& samples, float epsilon, uint32_t max_spheres,
+                        std::span<const uint32_t> region_budget, SphereSet& set);
+
+// Share of samples within epsilon of some sphere.
+double sample_coverage(std::span<const glm::vec3> points, std::span<const FittedSphere> spheres, float epsilon);
+
+}  // namespace spherig

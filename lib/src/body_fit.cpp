@@ -1,0 +1,202 @@
+// Whole-body rest-pose fitting: the paper's disk traversal per region (DESIGN.md §1, §2),
+// then gap closing and the sphere budget (gap_fill.h).
+#include "spherig/body_fit.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+#include <glm/geometric.hpp>
+
+#include "spherig/disk_traversal.h"
+#include "spherig/gap_fill.h"
+#include "spherig/level_selection.h"
+#include "spherig/mesh_query.h"
+#include "spherig/metrics.h"
+#include "spherig/ray_caster.h"
+#include "spherig/sphere_fit.h"
+
+namespace spherig {
+namespace {
+
+// One level's arc spheres with the slots that define them.
+struct LevelSpheres {
+  uint32_t level = 0;
+  std::vector<ArcSphere> arcs;
+};
+
+// Traverses one region and keeps its levels by PD; appends its spheres to `set`.
+Status fit_region(const TriangleMesh& mesh, const RayCaster& caster, const RegionFitSpec& spec,
+                  const BodyFitOptions& options, SphereSet& set, RegionFitReport& report) {
+  const auto triangles = caster.region_triangles(spec.label);
+  const float extent = spec.axis.high - spec.axis.low;
+  if (triangles.empty() || !(extent > 0.0f)) return {};
+  float delta = options.delta;
+  if (!(delta > 0.0f)) {
+    auto d = default_delta(mesh, triangles, extent);
+    if (!d) return d.error();
+    delta = d.value();
+  }
+  DiskTraversalParams params;
+  params.start = spec.axis.origin + spec.axis.direction * (spec.axis.low + 0.5f * std::min(delta, extent));
+  params.axis = spec.axis.direction;
+  params.length = std::max(extent - delta, 1e-3f * delta);
+  params.delta = delta;
+  params.rays = options.rays;
+  params.first_ray = spec.axis.minor;  // arcs split across the widest direction
+  auto traversal = traverse_disk(caster, spec.label, params);
+  if (!traversal) return traversal.error();
+  const DiskTraversal& trav = traversal.value();
+  report.delta = delta;
+  report.levels = uint32_t(trav.levels.size());
+  report.rays = report.levels * trav.rays_per_level;
+  report.misses = trav.misses;
+  report.centreline = trav.centreline;
+
+  const uint32_t n = trav.rays_per_level;
+  std::vector<glm::vec3> slot_points(n), scratch_points(n / spec.per_level);
+  std::vector<int32_t> slot_triangles(n);
+  std::vector<uint32_t> scratch_indices(n / spec.per_level);
+  std::vector<ArcSphere> arcs(spec.per_level);
+  std::vector<LevelSpheres> candidates;
+  for (const DiskLevel& level : trav.levels) {
+    const auto hits = trav.level_hits(level.index);
+    for (uint32_t i = 0; i < n; ++i) {
+      slot_points[i] = hits[i].point;
+      slot_triangles[i] = hits[i].hit() ? int32_t(hits[i].triangle) : -1;
+    }
+    const DiskFrame frame{level.centre, trav.basis.u0, trav.basis.u1};
+    auto count = fit_arcs(slot_points, slot_triangles, spec.per_level, options.method, frame,
+                          FitScratch{scratch_points, scratch_indices}, arcs);
+    if (!count) return count.error();
+    LevelSpheres ls{level.index, {}};
+    for (uint32_t k = 0; k < count.value(); ++k)
+      if (arcs[k].hits >= options.min_arc_hits) ls.arcs.push_back(arcs[k]);
+    if (!ls.arcs.empty()) candidates.push_back(std::move(ls));
+  }
+
+  std::vector<Sphere> flat;
+  std::vector<uint32_t> offsets{0};
+  for (const LevelSpheres& ls : candidates) {
+    for (const ArcSphere& a : ls.arcs) flat.push_back(a.sphere);
+    offsets.push_back(uint32_t(flat.size()));
+  }
+  std::vector<uint32_t> kept(candidates.size());
+  auto kept_count = select_levels(flat, offsets, options.pd, kept);
+  if (!kept_count) return kept_count.error();
+  kept.resize(kept_count.value());
+  report.kept_levels = kept_count.value();
+  for (uint32_t c : kept) {
+    const LevelSpheres& ls = candidates[c];
+    const auto hits = trav.level_hits(ls.level);
+    for (const ArcSphere& a : ls.arcs) {
+      FittedSphere fs;
+      fs.sphere = a.sphere;
+      fs.region = spec.label;
+      fs.level = int32_t(ls.level);
+      fs.arc = a.arc;
+      fs.method = options.method;
+      fs.first_contact = uint32_t(set.contacts.size());
+      const ArcRange range = arc_range(n, spec.per_level, a.arc);
+      for (uint32_t i = range.first; i < range.first + range.count; ++i)
+        if (hits[i].hit()) set.contacts.push_back({hits[i].triangle, {hits[i].u, hits[i].v}});
+      fs.contact_count = uint32_t(set.contacts.size()) - fs.first_contact;
+      set.spheres.push_back(fs);
+    }
+  }
+  return {};
+}
+
+// Stable order: spec order of the region, then level (gap spheres last), then arc.
+void sort_spheres(std::span<const RegionFitSpec> regions, SphereSet& set) {
+  std::vector<uint32_t> rank_of_label;
+  for (uint32_t i = 0; i < regions.size(); ++i) {
+    if (regions[i].label >= rank_of_label.size()) rank_of_label.resize(regions[i].label + 1, UINT32_MAX);
+    rank_of_label[regions[i].label] = i;
+  }
+  std::vector<uint32_t> order(set.spheres.size());
+  std::iota(order.begin(), order.end(), 0u);
+  auto key = [&](uint32_t k) {
+    const FittedSphere& s = set.spheres[k];
+    const int64_t level = s.level == kGapLevel ? std::numeric_limits<int32_t>::max() : s.level;
+    return std::tuple(rank_of_label[s.region], level, s.arc);
+  };
+  std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return key(a) < key(b); });
+  SphereSet sorted;
+  for (uint32_t k : order) {
+    FittedSphere fs = set.spheres[k];
+    const auto points = set.contacts_of(k);
+    fs.first_contact = uint32_t(sorted.contacts.size());
+    sorted.contacts.insert(sorted.contacts.end(), points.begin(), points.end());
+    sorted.spheres.push_back(fs);
+  }
+  set = std::move(sorted);
+}
+
+}  // namespace
+
+Status validate_body_fit(std::span<const RegionFitSpec> regions, const BodyFitOptions& options) {
+  for (const RegionFitSpec& r : regions)
+    if (Status s = validate_fit_parameters(options.rays, r.per_level, options.pd); !s) return s;
+  if (!std::isfinite(options.delta) || options.delta < 0.0f)
+    return Error{"delta must be > 0 (or auto), got " + std::to_string(options.delta)};
+  if (options.max_spheres > 0 && options.max_spheres < regions.size())
+    return Error{"max-spheres " + std::to_string(options.max_spheres) + " is below the number of regions (" +
+                 std::to_string(regions.size()) + "): every region needs at least one sphere"};
+  if (!(options.coverage_epsilon >= 0.0f) || !(options.coverage_target >= 0.0f && options.coverage_target <= 1.0f))
+    return Error{"coverage target must be in [0, 1] and epsilon >= 0"};
+  return {};
+}
+
+Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> labels,
+                         std::span<const RegionFitSpec> regions, const BodyFitOptions& options) {
+  if (Status s = validate_body_fit(regions, options); !s) return Error{s.message()};
+  if (labels.size() != mesh.triangles.size())
+    return Error{"fit: " + std::to_string(labels.size()) + " region labels for " +
+                 std::to_string(mesh.triangles.size()) + " triangles"};
+  auto caster = RayCaster::create(mesh, labels);
+  if (!caster) return caster.error();
+
+  BodyFit fit;
+  fit.diagonal = bounding_box_diagonal(mesh);
+  fit.regions.resize(regions.size());
+  for (size_t i = 0; i < regions.size(); ++i) {
+    fit.regions[i].label = regions[i].label;
+    if (Status s = fit_region(mesh, caster.value(), regions[i], options, fit.set, fit.regions[i]); !s)
+      return Error{"region " + std::to_string(regions[i].label) + ": " + s.message()};
+  }
+  fit.level_spheres = uint32_t(fit.set.spheres.size());
+
+  std::vector<uint32_t> region_budget;
+  for (const RegionFitSpec& r : regions) {
+    if (r.label >= region_budget.size()) region_budget.resize(r.label + 1, 0);
+    region_budget[r.label] = r.max_spheres;
+  }
+  const float epsilon = options.coverage_epsilon * fit.diagonal;
+  auto samples = coverage_samples(mesh, labels, options.gap_samples, options.gap_seed);
+  if (!samples) return samples.error();
+  fit.removed_for_budget = enforce_budget(samples.value(), epsilon, options.max_spheres, region_budget, fit.set);
+  fit.sample_coverage_levels = sample_coverage(samples.value().points, fit.set.spheres, epsilon);
+  fit.sample_coverage_final = fit.sample_coverage_levels;
+  if (options.gap_fill) {
+    auto query = MeshQuery::build(mesh);
+    if (!query) return query.error();
+    GapFillOptions gap;
+    gap.epsilon = epsilon;
+    gap.coverage_target = options.coverage_target;
+    gap.max_spheres = options.max_spheres;
+    gap.region_budget = region_budget;
+    auto stats = close_gaps(mesh, caster.value(), query.value(), samples.value(), gap, fit.set);
+    if (!stats) return stats.error();
+    fit.gap_spheres = stats.value().added;
+    fit.sample_coverage_final = stats.value().coverage_after;
+  }
+  sort_spheres(regions, fit.set);
+  for (RegionFitReport& r : fit.regions)
+    r.spheres = uint32_t(std::count_if(fit.set.spheres.begin(), fit.set.spheres.end(),
+                                       [&](const FittedSphere& s) { return s.region == r.label; }));
+  return fit;
+}
+
+}  // namespace spherig

@@ -1,0 +1,226 @@
+#include "spherig/body_fit.h"
+
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <numeric>
+
+#include "lib/test_shapes.h"
+#include "spherig/mesh_query.h"
+#include "spherig/metrics.h"
+
+namespace spherig {
+namespace {
+
+constexpr float kRadius = 0.1f, kHalf = 0.5f;
+
+TriangleMesh capsule() { return test::capsule(kRadius, kHalf, 48, 12); }
+
+std::vector<uint32_t> all_triangles(const TriangleMesh& m) {
+  std::vector<uint32_t> t(m.triangles.size());
+  std::iota(t.begin(), t.end(), 0u);
+  return t;
+}
+
+// One region over the whole mesh, traversed along its principal axis from -x.
+std::vector<RegionFitSpec> one_region(const TriangleMesh& m) {
+  RegionFitSpec spec;
+  spec.axis = principal_axis(m, all_triangles(m), {-10, 0, 0});
+  return {spec};
+}
+
+glm::vec3 contact_point(const TriangleMesh& m, const SurfaceSample& c) {
+  const glm::uvec3 t = m.triangles[c.triangle];
+  return (1.0f - c.barycentric.x - c.barycentric.y) * m.positions[t.x] + c.barycentric.x * m.positions[t.y] +
+         c.barycentric.y * m.positions[t.z];
+}
+
+BodyFit fit(const TriangleMesh& m, const std::vector<uint32_t>& labels, const std::vector<RegionFitSpec>& specs,
+            const BodyFitOptions& options) {
+  auto r = fit_body(m, labels, specs, options);
+  EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error().message);
+  return r.ok() ? std::move(r).value() : BodyFit{};
+}
+
+TEST(BodyFit, LevelSpheresContainTheirDefiningPoints) {
+  const TriangleMesh m = capsule();
+  const std::vector<uint32_t> labels(m.triangles.size(), 0);
+  for (FitMethod method : {FitMethod::kM1, FitMethod::kM2, FitMethod::kM1A}) {
+    BodyFitOptions o;
+    o.method = method;
+    o.gap_fill = false;
+    const BodyFit f = fit(m, labels, one_region(m), o);
+    ASSERT_GT(f.set.spheres.size(), 2u);
+    for (size_t s = 0; s < f.set.spheres.size(); ++s) {
+      EXPECT_GE(f.set.spheres[s].level, 0);
+      EXPECT_GE(f.set.spheres[s].contact_count, 3u);
+      for (const SurfaceSample& c : f.set.contacts_of(s))
+        EXPECT_TRUE(contains(f.set.spheres[s].sphere, contact_point(m, c), 1e-5f));
+    }
+  }
+}
+
+TEST(BodyFit, TubeLevelsGiveSpheresOfTheTubeRadiusOnItsAxis) {
+  const TriangleMesh m = capsule();
+  const std::vector<uint32_t> labels(m.triangles.size(), 0);
+  BodyFitOptions o;
+  o.gap_fill = false;
+  const BodyFit f = fit(m, labels, one_region(m), o);
+  int on_cylinder = 0;
+  for (const FittedSphere& s : f.set.spheres) {
+    if (std::fabs(s.sphere.center.x) > kHalf - kRadius) continue;  // cap levels are smaller
+    ++on_cylinder;
+    EXPECT_NEAR(s.sphere.radius, kRadius, 0.01f * kRadius);
+    EXPECT_NEAR(std::hypot(s.sphere.center.y, s.sphere.center.z), 0.0f, 0.01f * kRadius);
+  }
+  EXPECT_GE(on_cylinder, 3);
+}
+
+TEST(BodyFit, KeptLevelsOverlapByAtMostPd) {
+  const TriangleMesh m = capsule();
+  const std::vector<uint32_t> labels(m.triangles.size(), 0);
+  for (float pd : {0.0f, 0.3f, 0.6f}) {
+    BodyFitOptions o;
+    o.pd = pd;
+    o.gap_fill = false;
+    const BodyFit f = fit(m, labels, one_region(m), o);
+    for (size_t i = 1; i < f.set.spheres.size(); ++i) {
+      const Sphere& a = f.set.spheres[i - 1].sphere;
+      const Sphere& b = f.set.spheres[i].sphere;
+      const float penetration = a.radius + b.radius - glm::distance(a.center, b.center);
+      EXPECT_LE(penetration / (2.0f * std::min(a.radius, b.radius)), pd + 1e-5f);
+    }
+  }
+}
+
+TEST(BodyFit, LargerPenetrationDepthKeepsMoreLevels) {
+  const TriangleMesh m = capsule();
+  const std::vector<uint32_t> labels(m.triangles.size(), 0);
+  size_t previous = 0;
+  for (float pd : {0.0f, 0.2f, 0.4f, 0.6f, 0.8f}) {
+    BodyFitOptions o;
+    o.pd = pd;
+    o.gap_fill = false;
+    const size_t count = fit(m, labels, one_region(m), o).set.spheres.size();
+    EXPECT_GE(count, previous) << "pd " << pd;
+    previous = count;
+  }
+}
+
+TEST(BodyFit, GapFillReachesTheCoverageTargetOnTheMetricsProtocol) {
+  const TriangleMesh m = capsule();
+  const std::vector<uint32_t> labels(m.triangles.size(), 0);
+  BodyFitOptions o;
+  o.pd = 0.0f;  // wide gaps between levels for the pass to close
+  const BodyFit without = [&] { BodyFitOptions n = o; n.gap_fill = false; return fit(m, labels, one_region(m), n); }();
+  const BodyFit with = fit(m, labels, one_region(m), o);
+  EXPECT_LT(without.sample_coverage_final, 0.995);
+  EXPECT_GE(with.sample_coverage_final, 0.995);
+  EXPECT_GT(with.gap_spheres, 0u);
+  // Independent check on METRICS.md's own samples (seed 1, not the gap pass's seed 3).
+  std::vector<Sphere> spheres;
+  for (const FittedSphere& s : with.set.spheres) spheres.push_back(s.sphere);
+  MetricsOptions mo;
+  mo.volume_points = 0;
+  auto metrics = evaluate_sphere_set(m, spheres, with.diagonal, mo);
+  ASSERT_TRUE(metrics.ok());
+  EXPECT_GE(metrics.value().coverage[1], 0.99);  // ε = 0.5 % D; the other sample set may differ a little
+}
+
+TEST(BodyFit, GapSpheresStayInsideTheSurface) {
+  const TriangleMesh m = capsule();
+  const std::vector<uint32_t> labels(m.triangles.size(), 0);
+  BodyFitOptions o;
+  o.pd = 0.0f;
+  const BodyFit f = fit(m, labels, one_region(m), o);
+  auto query = MeshQuery::build(m);
+  ASSERT_TRUE(query.ok());
+  for (const FittedSphere& s : f.set.spheres) {
+    if (s.level != kGapLevel) continue;
+    EXPECT_TRUE(query.value().inside(s.sphere.center));
+    EXPECT_LE(s.sphere.radius, query.value().distance(s.sphere.center) * 1.002f + 1e-6f);
+    EXPECT_GE(s.contact_count, 1u);
+  }
+}
+
+TEST(BodyFit, SphereBudgetIsHonouredExactly) {
+  const TriangleMesh m = capsule();
+  const std::vector<uint32_t> labels(m.triangles.size(), 0);
+  BodyFitOptions o;
+  const size_t free_count = fit(m, labels, one_region(m), o).set.spheres.size();
+  ASSERT_GT(free_count, 4u);
+  for (uint32_t budget : {1u, 3u, uint32_t(free_count - 1)}) {
+    o.max_spheres = budget;
+    EXPECT_EQ(fit(m, labels, one_region(m), o).set.spheres.size(), budget);
+  }
+  auto specs = one_region(m);
+  specs[0].max_spheres = 2;
+  o.max_spheres = 0;
+  EXPECT_EQ(fit(m, labels, specs, o).set.spheres.size(), 2u);
+}
+
+TEST(BodyFit, RaysOnlySeeTheirRegion) {
+  const TriangleMesh m = capsule();
+  std::vector<uint32_t> labels(m.triangles.size());
+  std::vector<uint32_t> left, right;
+  for (uint32_t t = 0; t < m.triangles.size(); ++t) {
+    const glm::uvec3 tri = m.triangles[t];
+    const float x = (m.positions[tri.x].x + m.positions[tri.y].x + m.positions[tri.z].x) / 3.0f;
+    labels[t] = x < 0.0f ? 0 : 1;
+    (x < 0.0f ? left : right).push_back(t);
+  }
+  std::vector<RegionFitSpec> specs(2);
+  specs[0] = {0, principal_axis(m, left, {-10, 0, 0}), 1, 0};
+  specs[1] = {1, principal_axis(m, right, {0, 0, 0}), 1, 0};
+  BodyFitOptions o;
+  const BodyFit f = fit(m, labels, specs, o);
+  ASSERT_EQ(f.regions.size(), 2u);
+  for (size_t s = 0; s < f.set.spheres.size(); ++s)
+    for (const SurfaceSample& c : f.set.contacts_of(s)) EXPECT_EQ(labels[c.triangle], f.set.spheres[s].region);
+  // Stable order: region 0's spheres first, levels ascending, gap spheres after.
+  for (size_t s = 1; s < f.set.spheres.size(); ++s) {
+    const FittedSphere &a = f.set.spheres[s - 1], &b = f.set.spheres[s];
+    EXPECT_LE(a.region, b.region);
+    if (a.region == b.region && b.level != kGapLevel) EXPECT_LT(a.level, b.level);
+  }
+}
+
+TEST(BodyFit, SameInputSameSpheresBitForBit) {
+  const TriangleMesh m = capsule();
+  const std::vector<uint32_t> labels(m.triangles.size(), 0);
+  BodyFitOptions o;
+  o.method = FitMethod::kM1A;
+  const BodyFit a = fit(m, labels, one_region(m), o), b = fit(m, labels, one_region(m), o);
+  ASSERT_EQ(a.set.spheres.size(), b.set.spheres.size());
+  EXPECT_EQ(std::memcmp(a.set.spheres.data(), b.set.spheres.data(), a.set.spheres.size() * sizeof(FittedSphere)), 0);
+  ASSERT_EQ(a.set.contacts.size(), b.set.contacts.size());
+  EXPECT_EQ(std::memcmp(a.set.contacts.data(), b.set.contacts.data(), a.set.contacts.size() * sizeof(SurfaceSample)), 0);
+}
+
+TEST(BodyFit, AbsurdParametersAreRefusedWithTheirName) {
+  const TriangleMesh m = capsule();
+  const std::vector<uint32_t> labels(m.triangles.size(), 0);
+  auto message = [&](BodyFitOptions o, uint32_t per_level = 1) {
+    auto specs = one_region(m);
+    specs[0].per_level = per_level;
+    auto r = fit_body(m, labels, specs, o);
+    return r.ok() ? std::string() : r.error().message;
+  };
+  BodyFitOptions o;
+  o.rays = 2;
+  EXPECT_NE(message(o).find("rays"), std::string::npos);
+  o = {};
+  o.pd = 1.0f;
+  EXPECT_NE(message(o).find("pd"), std::string::npos);
+  o = {};
+  EXPECT_NE(message(o, 3).find("3"), std::string::npos);  // 3 does not divide 80
+  o.delta = -1.0f;
+  EXPECT_NE(message(o).find("delta"), std::string::npos);
+  o = {};
+  o.delta = std::nanf("");
+  EXPECT_NE(message(o).find("delta"), std::string::npos);
+  EXPECT_FALSE(fit_body(m, std::vector<uint32_t>(3, 0), one_region(m), BodyFitOptions{}).ok());
+}
+
+}  // namespace
+}  // namespace spherig
