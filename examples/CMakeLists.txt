@@ -2,5 +2,6 @@
 add_executable(spherig
   spherig/main.cpp
   spherig/cmd_info.cpp
+  spherig/cmd_pose.cpp
 )
 target_link_libraries(spherig PRIVATE spherig_skinning spherig_core CLI11::CLI11 nlohmann_json::nlohmann_json)

@@ -1,6 +1,9 @@
 # Animation half: glTF loading (tinygltf stays in src/), skeleton, clips, skinning, binding.
 add_library(spherig_skinning
-  src/placeholder.cpp
+  src/gltf_loader.cpp
+  src/pose_sampler.cpp
+  src/skinning.cpp
+  src/transform.cpp
 )
 target_include_directories(spherig_skinning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(spherig_skinning

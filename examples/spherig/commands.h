@@ -9,4 +9,7 @@ namespace spherig::cli {
 // Adds `spherig info FILE`.
 void add_info_command(CLI::App& app, int& exit_code);
 
+// Adds `spherig pose FILE [--clip NAME|INDEX] [--time T | --rest] -o pose.json`.
+void add_pose_command(CLI::App& app, int& exit_code);
+
 }  // namespace spherig::cli

@@ -16,21 +16,14 @@
 #include <string>
 #include <vector>
 
-#include <glm/gtc/quaternion.hpp>
 #include <glm/mat4x4.hpp>
 #include <glm/vec3.hpp>
 
 #include "spherig/clip.h"
 #include "spherig/mesh.h"
+#include "spherig/transform.h"
 
 namespace spherig {
-
-// Local transform of a node: model = parent * T * R * S.
-struct Transform {
-  glm::vec3 translation{0.0f};
-  glm::quat rotation{1.0f, 0.0f, 0.0f, 0.0f};  // (w, x, y, z), unit length
-  glm::vec3 scale{1.0f};
-};
 
 // A node of the skeleton: a skin joint, or a non-joint ancestor of one (needed for world
 // matrices).

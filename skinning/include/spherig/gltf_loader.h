@@ -41,7 +41,8 @@ struct StaticPrimitive {
 struct SceneMeshes {
   TriangleMesh mesh;
   std::vector<StaticPrimitive> primitives;
-  uint32_t mesh_count = 0;  // distinct glTF meshes used by the scene
+  uint32_t mesh_count = 0;           // distinct glTF meshes used by the scene
+  uint32_t skinned_mesh_nodes = 0;   // mesh nodes with a skin (0: load_character will fail)
   std::vector<std::string> warnings;
 };
 
