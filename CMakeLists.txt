@@ -38,7 +38,9 @@ find_package(CLI11 REQUIRED)
 
 # Where the project's own characters and the shared third-party characters live.
 set(SPHERIG_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
-get_filename_component(SPHERIG_SHARED_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+# A cache variable so that a checkout elsewhere (e.g. a git worktree) can point at the data.
+get_filename_component(_spherig_shared "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data" ABSOLUTE)
+set(SPHERIG_SHARED_DATA_DIR "${_spherig_shared}" CACHE PATH "Shared third-party characters")
 
 add_subdirectory(lib)
 add_subdirectory(skinning)

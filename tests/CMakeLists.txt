@@ -19,6 +19,10 @@ if(SPHERIG_TESTS)
   spherig_test(lib_tests
     SOURCES lib/mesh_topology_test.cpp
     LIBS spherig_core)
+  spherig_test(skinning_tests
+    SOURCES skinning/gltf_loader_test.cpp skinning/pose_sampler_test.cpp skinning/skinning_test.cpp
+            skinning/allocation_counter.cpp
+    LIBS spherig_skinning spherig_core nlohmann_json::nlohmann_json)
 endif()
 
 if(SPHERIG_BENCHMARKS)

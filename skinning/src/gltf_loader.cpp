@@ -25,6 +25,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 #include <glm/gtc/type_ptr.hpp>
+#include <nlohmann/json.hpp>
 #include <tiny_gltf.h>
 
 #include "spherig/transform.h"
@@ -162,11 +163,12 @@ struct AccessorData {
 
 // Reads accessor `index` as doubles (normalised integers mapped to [0,1] or [-1,1]), with
 // every bound checked and sparse substitution applied. All values must be finite.
-Result<AccessorData> read_accessor(const Reader& r, int index) {
-  const std::string name = idx("accessors", uint64_t(index));
+// Messages name `role` (the referring object) and the accessor.
+Result<AccessorData> read_accessor(const Reader& r, const std::string& role, int index) {
+  const std::string name = role + " (" + idx("accessors", uint64_t(index)) + ")";
   if (index < 0 || size_t(index) >= r.m.accessors.size())
-    return r.error(name, "does not exist (" + std::to_string(r.m.accessors.size()) +
-                             " accessors)");
+    return r.error(role, idx("accessors", uint64_t(index)) + " does not exist (" +
+                             std::to_string(r.m.accessors.size()) + " accessors)");
   const tinygltf::Accessor& a = r.m.accessors[size_t(index)];
   const int csize = component_size(a.componentType);
   const int ncomp = component_count(a.type);
@@ -266,17 +268,16 @@ Result<AccessorData> read_accessor(const Reader& r, int index) {
 // Reads an accessor and checks its type against what the reader expects.
 Result<AccessorData> read_typed(const Reader& r, const std::string& role, int index, int type,
                                 std::initializer_list<int> component_types) {
-  auto data = read_accessor(r, index);
-  if (!data) return Error{data.error().message};
-  const tinygltf::Accessor& a = r.m.accessors[size_t(index)];
-  if (a.type != type)
-    return r.error(role + " (" + idx("accessors", uint64_t(index)) + ")",
-                   std::string("type is ") + type_name(a.type) + ", expected " + type_name(type));
-  if (std::find(component_types.begin(), component_types.end(), a.componentType) ==
-      component_types.end())
-    return r.error(role + " (" + idx("accessors", uint64_t(index)) + ")",
-                   "componentType " + std::to_string(a.componentType) + " is not allowed here");
-  return data;
+  if (index >= 0 && size_t(index) < r.m.accessors.size()) {
+    const tinygltf::Accessor& a = r.m.accessors[size_t(index)];
+    const std::string name = role + " (" + idx("accessors", uint64_t(index)) + ")";
+    if (a.type != type)
+      return r.error(name, std::string("type is ") + type_name(a.type) + ", expected " + type_name(type));
+    if (std::find(component_types.begin(), component_types.end(), a.componentType) ==
+        component_types.end())
+      return r.error(name, "componentType " + std::to_string(a.componentType) + " is not allowed here");
+  }
+  return read_accessor(r, role, index);
 }
 
 // Local transform of node `n`, checked: TRS components finite, rotation not zero.
@@ -568,6 +569,24 @@ Result<PrimitiveData> read_primitive(Reader& r, size_t mesh, size_t prim, bool s
   return out;
 }
 
+// tinygltf reports a missing external buffer as "File not found : NAME": find which
+// buffers[i] has that uri so the message names the glTF object.
+std::string name_missing_buffer(const std::vector<unsigned char>& text, const std::string& err) {
+  const std::string prefix = "File not found : ";
+  if (err.rfind(prefix, 0) != 0) return err;
+  std::string missing = err.substr(prefix.size());
+  while (!missing.empty() && (missing.back() == '\n' || missing.back() == ' ')) missing.pop_back();
+  const nlohmann::json j = nlohmann::json::parse(text.begin(), text.end(), nullptr, false);
+  if (j.is_discarded() || !j.contains("buffers") || !j["buffers"].is_array()) return err;
+  for (size_t i = 0; i < j["buffers"].size(); ++i) {
+    const auto& b = j["buffers"][i];
+    if (b.is_object() && b.contains("uri") && b["uri"].is_string() &&
+        b["uri"].get<std::string>() == missing)
+      return idx("buffers", i) + ": external file \"" + missing + "\" not found";
+  }
+  return err;
+}
+
 // Opens the file, checks a .glb's container structure before tinygltf sees it, and parses.
 Result<tinygltf::Model> parse_file(const std::string& path) {
   std::error_code ec;
@@ -622,6 +641,7 @@ Result<tinygltf::Model> parse_file(const std::string& path) {
     ok = loader.LoadASCIIFromString(&model, &err, &warn, reinterpret_cast<const char*>(bytes.data()),
                                     unsigned(bytes.size()), base_dir);
   }
+  if (!ok && !binary) err = name_missing_buffer(bytes, err);
   if (!ok) {
     while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
     for (char& c : err)

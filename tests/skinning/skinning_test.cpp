@@ -1,0 +1,121 @@
+// LBS against hand math on a 2-joint chain, and subset skinning against full skinning.
+#include "spherig/skinning.h"
+
+#include <cmath>
+#include <filesystem>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "skinning/gltf_builder.h"
+#include "spherig/gltf_loader.h"
+#include "spherig/pose_sampler.h"
+#include "spherig/random.h"
+
+namespace spherig {
+namespace {
+
+namespace fs = std::filesystem;
+
+Character load_rig() {
+  const fs::path dir = fs::path(SPHERIG_BINARY_DIR) / "test_scratch" / "skinning";
+  fs::create_directories(dir);
+  auto r = load_character(test::two_joint_rig().write_gltf(dir / "rig.gltf"));
+  EXPECT_TRUE(r.ok()) << r.error().message;
+  return r.ok() ? std::move(r.value()) : Character{};
+}
+
+void expect_near(const glm::vec3& a, const glm::vec3& b) {
+  EXPECT_NEAR(a.x, b.x, 1e-6f);
+  EXPECT_NEAR(a.y, b.y, 1e-6f);
+  EXPECT_NEAR(a.z, b.z, 1e-6f);
+}
+
+TEST(LinearBlendSkinning, RootRotatedNinetyDegreesMovesVerticesWhereHandMathSays) {
+  const Character c = load_rig();
+  ASSERT_EQ(c.vertex_count(), 4u);
+  Pose pose = make_pose(c);
+  // The rig's clip rotates the root 90 degrees about +Z at t = 1: (x, y) -> (-y, x).
+  sample_pose(c, &c.clips[0], 1.0f, TimeWrap::kClamp, pose);
+  std::vector<glm::vec3> out(4);
+  skin_positions(c, pose.skinning, out);
+  expect_near(out[0], glm::vec3(0, 0, 0));
+  expect_near(out[1], glm::vec3(0, 1, 0));
+  expect_near(out[2], glm::vec3(-1, 0, 0));
+  expect_near(out[3], glm::vec3(-1, 1, 0));
+}
+
+TEST(LinearBlendSkinning, ChildRotationPivotsAboutTheChildJoint) {
+  const Character c = load_rig();
+  Pose pose = make_pose(c);
+  // Rotate the tip joint (at y = 1) 90 degrees about +Z: (1, 1, 0) -> (0, 2, 0).
+  const float s = std::sqrt(0.5f);
+  pose.local[1].rotation = glm::quat(s, 0, 0, s);
+  pose.animated[1] = 1;
+  update_pose_matrices(c, pose);
+  std::vector<glm::vec3> out(4);
+  skin_positions(c, pose.skinning, out);
+  expect_near(out[3], glm::vec3(0, 2, 0));
+  expect_near(out[2], glm::vec3(0, 1, 0));
+  expect_near(out[1], glm::vec3(1, 0, 0));
+}
+
+TEST(LinearBlendSkinning, HalfWeightsAverageTheTwoTransforms) {
+  Character c = load_rig();
+  // Vertex 3 (1, 1, 0): half root, half tip; rotate the root by 90 degrees.
+  c.weights[3 * 4] = 0.5f;
+  c.weights[3 * 4 + 1] = 0.5f;
+  c.joints[3 * 4] = 0;
+  c.joints[3 * 4 + 1] = 1;
+  Pose pose = make_pose(c);
+  sample_pose(c, &c.clips[0], 1.0f, TimeWrap::kClamp, pose);
+  std::vector<glm::vec3> out(4);
+  skin_positions(c, pose.skinning, out);
+  // Both joints carry the vertex to (-1, 1, 0) (the tip is rigidly attached here).
+  expect_near(out[3], glm::vec3(-1, 1, 0));
+  // Now bend only the tip: 0.5 * (1, 1, 0) + 0.5 * (0, 2, 0) = (0.5, 1.5, 0).
+  Pose bent = make_pose(c);
+  const float s = std::sqrt(0.5f);
+  bent.local[1].rotation = glm::quat(s, 0, 0, s);
+  bent.animated[1] = 1;
+  update_pose_matrices(c, bent);
+  skin_positions(c, bent.skinning, out);
+  expect_near(out[3], glm::vec3(0.5f, 1.5f, 0));
+}
+
+TEST(LinearBlendSkinning, NormalsRotateWithTheirJoint) {
+  Character c = load_rig();
+  c.normals.assign(4, glm::vec3(1, 0, 0));
+  Pose pose = make_pose(c);
+  sample_pose(c, &c.clips[0], 1.0f, TimeWrap::kClamp, pose);
+  std::vector<glm::vec3> out(4);
+  skin_normals(c, pose.skinning, out);
+  for (const glm::vec3& n : out) expect_near(n, glm::vec3(0, 1, 0));
+}
+
+TEST(LinearBlendSkinning, SubsetEqualsFullOnTheSubset) {
+  Character c;
+  const fs::path cesium = fs::path(SPHERIG_SHARED_DATA_DIR) / "CesiumMan/CesiumMan.glb";
+  if (fs::exists(cesium)) {
+    auto r = load_character(cesium.string());
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    c = std::move(r.value());
+  } else {
+    c = load_rig();
+  }
+  Pose pose = make_pose(c);
+  sample_pose(c, &c.clips[0], c.clips[0].start + 0.37f * c.clips[0].duration, TimeWrap::kClamp, pose);
+  std::vector<glm::vec3> full(c.vertex_count());
+  skin_positions(c, pose.skinning, full);
+  Random random(3);
+  for (uint32_t size : {1u, 7u, 100u, 1000u}) {
+    std::vector<uint32_t> ids(size);
+    for (uint32_t& id : ids) id = random.below(c.vertex_count());  // any order, repeats allowed
+    std::vector<glm::vec3> out(size);
+    skin_positions(c, pose.skinning, ids, out);
+    for (uint32_t i = 0; i < size; ++i) ASSERT_EQ(out[i], full[ids[i]]) << "vertex " << ids[i];
+  }
+}
+
+}  // namespace
+}  // namespace spherig
