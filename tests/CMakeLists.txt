@@ -28,3 +28,32 @@ endif()
 if(SPHERIG_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
+
+# The CLI on real files: `spherig info` on every shared character and on broken files (which
+# must fail with exit code 1), `spherig pose` on one. Registered only when the data exists.
+if(SPHERIG_TESTS)
+  if(EXISTS "${SPHERIG_SHARED_DATA_DIR}")
+    foreach(file CesiumMan/CesiumMan.glb RiggedFigure/RiggedFigure.glb BrainStem/BrainStem.glb
+                 Fox/Fox.glb SimpleSkin/SimpleSkin.gltf)
+      get_filename_component(stem "${file}" NAME_WE)
+      add_test(NAME cli_info_${stem} COMMAND spherig info "${SPHERIG_SHARED_DATA_DIR}/${file}")
+    endforeach()
+    add_test(NAME cli_pose_Fox_Walk
+             COMMAND spherig pose "${SPHERIG_SHARED_DATA_DIR}/Fox/Fox.glb" --clip Walk --time 0.3
+                     -o "${CMAKE_BINARY_DIR}/test_scratch/fox_walk_pose.json")
+  else()
+    message(STATUS "spherig: ${SPHERIG_SHARED_DATA_DIR} absent, CLI runs on shared data not registered")
+  endif()
+  add_test(NAME cli_info_missing_file COMMAND spherig info "${CMAKE_BINARY_DIR}/no_such_file.glb")
+  set_tests_properties(cli_info_missing_file PROPERTIES WILL_FAIL TRUE)
+  set(assimp_gltf2 /usr/share/assimp/models/glTF2)
+  if(EXISTS "${assimp_gltf2}")
+    foreach(file IndexOutOfRange/IndexOutOfRange.gltf MissingBin/BoxTextured.gltf
+                 RecursiveNodes/RecursiveNodes.gltf BoxWithInfinites-glTF-Binary/BoxWithInfinites.glb
+                 IncorrectVertexArrays/Cube.gltf)
+      get_filename_component(stem "${file}" NAME_WE)
+      add_test(NAME cli_info_broken_${stem} COMMAND spherig info "${assimp_gltf2}/${file}")
+      set_tests_properties(cli_info_broken_${stem} PROPERTIES WILL_FAIL TRUE)
+    endforeach()
+  endif()
+endif()

@@ -569,6 +569,14 @@ Result<PrimitiveData> read_primitive(Reader& r, size_t mesh, size_t prim, bool s
   return out;
 }
 
+// Parser messages quote raw file bytes: keep a one-line, printable ASCII message.
+std::string printable(std::string_view text) {
+  std::string out;
+  for (char c : text) out.push_back(c == '\n' ? ';' : (c >= 32 && c < 127) ? c : '?');
+  while (!out.empty() && (out.back() == ';' || out.back() == ' ')) out.pop_back();
+  return out;
+}
+
 // tinygltf reports a missing external buffer as "File not found : NAME": find which
 // buffers[i] has that uri so the message names the glTF object.
 std::string name_missing_buffer(const std::vector<unsigned char>& text, const std::string& err) {
@@ -642,12 +650,7 @@ Result<tinygltf::Model> parse_file(const std::string& path) {
                                     unsigned(bytes.size()), base_dir);
   }
   if (!ok && !binary) err = name_missing_buffer(bytes, err);
-  if (!ok) {
-    while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
-    for (char& c : err)
-      if (c == '\n') c = ';';
-    return Error{path + ": " + (err.empty() ? std::string("not a valid glTF file") : err)};
-  }
+  if (!ok) return Error{path + ": " + (err.empty() ? std::string("not a valid glTF file") : printable(err))};
   for (const std::string& ext : model.extensionsRequired)
     return Error{path + ": extensionsRequired: unsupported extension " + ext};
   return model;
@@ -980,7 +983,7 @@ Result<Character> load_character(const std::string& path, const LoadOptions& opt
   try {
     return load_character_unsafe(path, options);
   } catch (const std::exception& e) {
-    return Error{path + ": " + e.what()};
+    return Error{path + ": " + printable(e.what())};
   } catch (...) {
     return Error{path + ": unknown failure while parsing"};
   }
@@ -990,7 +993,7 @@ Result<SceneMeshes> load_scene_meshes(const std::string& path, const LoadOptions
   try {
     return load_scene_meshes_unsafe(path, options);
   } catch (const std::exception& e) {
-    return Error{path + ": " + e.what()};
+    return Error{path + ": " + printable(e.what())};
   } catch (...) {
     return Error{path + ": unknown failure while parsing"};
   }
