@@ -40,7 +40,7 @@ if(SPHERIG_TESTS)
     endforeach()
     add_test(NAME cli_pose_Fox_Walk
              COMMAND spherig pose "${SPHERIG_SHARED_DATA_DIR}/Fox/Fox.glb" --clip Walk --time 0.3
-                     -o "${CMAKE_BINARY_DIR}/test_scratch/fox_walk_pose.json")
+                     -o "${CMAKE_BINARY_DIR}/fox_walk_pose.json")
   else()
     message(STATUS "spherig: ${SPHERIG_SHARED_DATA_DIR} absent, CLI runs on shared data not registered")
   endif()

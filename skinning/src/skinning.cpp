@@ -11,26 +11,19 @@
 namespace spherig {
 namespace {
 
-// Blends the influences of one vertex into m[12]: the 3x4 affine part, column-major.
-template <uint32_t K>
-inline void blend(const glm::mat4* skinning, const uint16_t* joints, const float* weights, float* m) {
-  for (int i = 0; i < 12; ++i) m[i] = 0.0f;
-  for (uint32_t k = 0; k < K; ++k) {
-    const float w = weights[k];
-    const glm::mat4& s = skinning[joints[k]];
-    for (int c = 0; c < 4; ++c)
-      for (int r = 0; r < 3; ++r) m[c * 3 + r] += w * s[c][r];
-  }
-}
-
+// Skins one point: transforms it by each influencing 3x4 matrix and blends the results.
+// Weights are sorted descending, so the first zero weight ends the loop: rigid vertices
+// (one influence) cost one matrix.
 template <uint32_t K>
 inline glm::vec3 skin_point(const glm::mat4* skinning, const uint16_t* joints, const float* weights,
                             const glm::vec3& p) {
-  float m[12];
-  blend<K>(skinning, joints, weights, m);
-  return glm::vec3(m[0] * p.x + m[3] * p.y + m[6] * p.z + m[9],
-                   m[1] * p.x + m[4] * p.y + m[7] * p.z + m[10],
-                   m[2] * p.x + m[5] * p.y + m[8] * p.z + m[11]);
+  const glm::mat4& s0 = skinning[joints[0]];
+  glm::vec4 acc = weights[0] * (s0[0] * p.x + s0[1] * p.y + s0[2] * p.z + s0[3]);
+  for (uint32_t k = 1; k < K && weights[k] > 0.0f; ++k) {
+    const glm::mat4& s = skinning[joints[k]];
+    acc += weights[k] * (s[0] * p.x + s[1] * p.y + s[2] * p.z + s[3]);
+  }
+  return glm::vec3(acc);
 }
 
 template <uint32_t K>

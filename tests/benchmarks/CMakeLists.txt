@@ -1,2 +1,7 @@
 # Google Benchmark programs: each prints absolute figures and the side-by-side ratio it claims.
 find_package(benchmark REQUIRED)
+
+# Full-mesh LBS vs a streaming copy of the same bytes, and subset LBS cost per vertex.
+add_executable(skinning_benchmark skinning_benchmark.cpp)
+target_link_libraries(skinning_benchmark PRIVATE spherig_skinning spherig_core benchmark::benchmark)
+target_compile_definitions(skinning_benchmark PRIVATE SPHERIG_SHARED_DATA_DIR="${SPHERIG_SHARED_DATA_DIR}")
