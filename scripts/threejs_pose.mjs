@@ -13,7 +13,7 @@
 // --time T is on the clip's own glTF time axis (the stored key times): three.js keeps those times
 // unshifted, evaluates before the first key as the first value and clamps T to the clip duration
 // (its last key time), so times outside the keys hold the end values.
-// --rest writes the stored POSITION values untransformed (the bind pose by definition).
+// --rest skins with the default node pose (no clip applied): the world-space rest pose.
 import fs from 'node:fs';
 import path from 'node:path';
 import { fileURLToPath, pathToFileURL } from 'node:url';
@@ -201,9 +201,7 @@ async function main() {
     const out = new Array(position.count * 3);
     const v = new THREE.Vector3();
     for (let i = 0; i < position.count; i++) {
-      if (args.rest) {
-        v.fromBufferAttribute(position, i);
-      } else {
+      {
         // Mesh-local skinned position (bindMatrixInverse * sum_j w_j B_j bindMatrix v; GLTFLoader
         // binds with an identity bind matrix and "attached" mode keeps bindMatrixInverse equal
         // to matrixWorld^-1), then matrixWorld as the renderer's model matrix: the mesh node's

@@ -1,7 +1,11 @@
 # Animation half: glTF loading (tinygltf stays in src/), skeleton, clips, skinning, binding.
 add_library(spherig_skinning
-  src/placeholder.cpp
   src/regions.cpp
+  src/gltf_loader.cpp
+  src/pose_sampler.cpp
+  src/skinning.cpp
+  src/transform.cpp
+  src/character_fit.cpp
 )
 target_include_directories(spherig_skinning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(spherig_skinning

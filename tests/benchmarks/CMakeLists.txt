@@ -4,3 +4,8 @@ find_package(benchmark REQUIRED)
 add_executable(ray_caster_benchmark ray_caster_benchmark.cpp)
 target_include_directories(ray_caster_benchmark PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(ray_caster_benchmark PRIVATE spherig_core benchmark::benchmark)
+
+# Full-mesh LBS vs a streaming copy of the same bytes, and subset LBS cost per vertex.
+add_executable(skinning_benchmark skinning_benchmark.cpp)
+target_link_libraries(skinning_benchmark PRIVATE spherig_skinning spherig_core benchmark::benchmark)
+target_compile_definitions(skinning_benchmark PRIVATE SPHERIG_SHARED_DATA_DIR="${SPHERIG_SHARED_DATA_DIR}")

@@ -105,20 +105,17 @@ def main():
         joint = [g.matmul(global_matrix(jn), ibm[k]) for k, jn in enumerate(skin['joints'])]
         for pi, p in enumerate(j['meshes'][n['mesh']]['primitives']):
             pos = g.read_accessor(j, bufs, p['attributes']['POSITION'])
-            if args.rest:
-                flat = [c for v in pos for c in v]
-            else:
-                J = g.read_accessor(j, bufs, p['attributes']['JOINTS_0'])
-                W = g.read_accessor(j, bufs, p['attributes']['WEIGHTS_0'])
-                flat = []
-                for v, jv, wv in zip(pos, J, W):
-                    total = sum(wv)
-                    acc = [0.0, 0.0, 0.0]
-                    for jj, w in zip(jv, wv):
-                        if w:
-                            q = g.xform(joint[int(jj)], v)
-                            acc = [a + w / total * b for a, b in zip(acc, q)]
-                    flat.extend(acc)
+            J = g.read_accessor(j, bufs, p['attributes']['JOINTS_0'])
+            W = g.read_accessor(j, bufs, p['attributes']['WEIGHTS_0'])
+            flat = []
+            for v, jv, wv in zip(pos, J, W):
+                total = sum(wv)
+                acc = [0.0, 0.0, 0.0]
+                for jj, w in zip(jv, wv):
+                    if w:
+                        q = g.xform(joint[int(jj)], v)
+                        acc = [a + w / total * b for a, b in zip(acc, q)]
+                flat.extend(acc)
             out.append({'mesh': n['mesh'], 'primitive': pi, 'positions': flat})
     out.sort(key=lambda e: (e['mesh'], e['primitive']))
     with open(args.output, 'w') as f:
