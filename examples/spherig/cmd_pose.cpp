@@ -4,15 +4,11 @@
 // for comparison with other implementations. T is on the clip's own time axis (key times as
 // stored); outside the clip the end values hold. --rest (the default without --time) skins
 // with every node at its rest transform.
-#include <cerrno>
 #include <cstdio>
-#include <cstring>
-#include <filesystem>
 #include <string>
 #include <vector>
 
-#include <unistd.h>
-
+#include "cli_util.h"
 #include "commands.h"
 #include "spherig/gltf_loader.h"
 #include "spherig/pose_sampler.h"
@@ -29,35 +25,6 @@ struct PoseOptions {
   bool rest = false;
   std::string output;
 };
-
-// Picks a clip by exact name, else by index.
-const Clip* find_clip(const Character& c, const std::string& key) {
-  for (const Clip& clip : c.clips)
-    if (clip.name == key) return &clip;
-  if (!key.empty() && key.find_first_not_of("0123456789") == std::string::npos) {
-    const unsigned long i = std::strtoul(key.c_str(), nullptr, 10);
-    if (i < c.clips.size()) return &c.clips[i];
-  }
-  return nullptr;
-}
-
-// Writes to a temporary file beside `path`, then renames: readers never see a partial file.
-bool write_atomically(const std::string& path, const std::string& text, std::string* problem) {
-  const std::string temp = path + ".tmp." + std::to_string(::getpid());
-  std::FILE* f = std::fopen(temp.c_str(), "wb");
-  if (f == nullptr) {
-    *problem = temp + ": " + std::strerror(errno);
-    return false;
-  }
-  const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  const bool closed = std::fclose(f) == 0;
-  if (!written || !closed || std::rename(temp.c_str(), path.c_str()) != 0) {
-    *problem = path + ": " + std::strerror(errno);
-    std::remove(temp.c_str());
-    return false;
-  }
-  return true;
-}
 
 int run_pose(const PoseOptions& o) {
   auto loaded = load_character(o.file);

@@ -12,4 +12,10 @@ void add_info_command(CLI::App& app, int& exit_code);
 // Adds `spherig pose FILE [--clip NAME|INDEX] [--time T | --rest] -o pose.json`.
 void add_pose_command(CLI::App& app, int& exit_code);
 
+// Adds `spherig fit FILE [fit options] -o spheres.json`.
+void add_fit_command(CLI::App& app, int& exit_code);
+
+// Adds `spherig regions FILE`.
+void add_regions_command(CLI::App& app, int& exit_code);
+
 }  // namespace spherig::cli

@@ -11,6 +11,8 @@ int main(int argc, char** argv) {
   int exit_code = 0;
   spherig::cli::add_info_command(app, exit_code);
   spherig::cli::add_pose_command(app, exit_code);
+  spherig::cli::add_regions_command(app, exit_code);
+  spherig::cli::add_fit_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

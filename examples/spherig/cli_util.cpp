@@ -1,0 +1,41 @@
+#include "cli_util.h"
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include <unistd.h>
+
+namespace spherig::cli {
+
+bool write_atomically(const std::string& path, const std::string& text, std::string* problem) {
+  const std::string temp = path + ".tmp." + std::to_string(::getpid());
+  std::FILE* f = std::fopen(temp.c_str(), "wb");
+  if (f == nullptr) {
+    *problem = temp + ": " + std::strerror(errno);
+    return false;
+  }
+  const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  const bool closed = std::fclose(f) == 0;
+  if (!written || !closed || std::rename(temp.c_str(), path.c_str()) != 0) {
+    *problem = path + ": " + std::strerror(errno);
+    std::remove(temp.c_str());
+    return false;
+  }
+  return true;
+}
+
+const Clip* find_clip(const Character& c, const std::string& key) {
+  for (const Clip& clip : c.clips)
+    if (clip.name == key) return &clip;
+  if (!key.empty() && key.find_first_not_of("0123456789") == std::string::npos) {
+    const unsigned long i = std::strtoul(key.c_str(), nullptr, 10);
+    if (i < c.clips.size()) return &c.clips[i];
+  }
+  return nullptr;
+}
+
+bool stderr_is_tty() { return ::isatty(STDERR_FILENO) == 1; }
+
+}  // namespace spherig::cli

@@ -1,0 +1,20 @@
+// Small helpers shared by the subcommands.
+#pragma once
+
+#include <string>
+
+#include "spherig/character.h"
+
+namespace spherig::cli {
+
+// Writes to a temporary file beside `path`, then renames: readers never see a partial file.
+// On failure returns false with `problem` naming the file and the reason.
+bool write_atomically(const std::string& path, const std::string& text, std::string* problem);
+
+// The clip with exactly this name, else the one with this index; nullptr when neither.
+const Clip* find_clip(const Character& character, const std::string& key);
+
+// True when stderr is a terminal (progress is shown only there, never in CI logs).
+bool stderr_is_tty();
+
+}  // namespace spherig::cli

@@ -1,0 +1,199 @@
+// `spherig fit FILE ... -o spheres.json`: the paper's sphere fit of every body region in the
+// bind pose, gaps closed, with the METRICS.md figures. JSON schema: docs/spheres.schema.json.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_util.h"
+#include "commands.h"
+#include "fit_options.h"
+#include "spherig/character_fit.h"
+#include "spherig/gltf_loader.h"
+#include "spherig/metrics.h"
+#include "spherig/sphere_fit.h"
+
+namespace spherig::cli {
+namespace {
+
+struct FitCommand {
+  std::string file;
+  std::string output;
+  FitArguments fit;
+  bool metrics = true;
+};
+
+const char* method_name(FitMethod m) { return m == FitMethod::kM1 ? "m1" : m == FitMethod::kM2 ? "m2" : "m1a"; }
+
+nlohmann::json vec(const glm::vec3& v) { return {v.x, v.y, v.z}; }
+
+int run_fit(const FitCommand& cmd) {
+  auto options = parse_fit_arguments(cmd.fit);
+  if (!options) {
+    std::fprintf(stderr, "spherig fit: %s\n", options.error().message.c_str());
+    return 1;
+  }
+  auto loaded = load_character(cmd.file);
+  if (!loaded) {
+    std::fprintf(stderr, "spherig fit: %s\n", loaded.error().message.c_str());
+    return 1;
+  }
+  const Character& character = loaded.value();
+  const bool tty = stderr_is_tty();
+  if (tty) std::fprintf(stderr, "fitting %s ...\r", cmd.file.c_str());
+  const auto t0 = std::chrono::steady_clock::now();
+  auto fitted = fit_character(character, options.value());
+  const double fit_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (!fitted) {
+    std::fprintf(stderr, "spherig fit: %s: %s\n", cmd.file.c_str(), fitted.error().message.c_str());
+    return 1;
+  }
+  const CharacterFit& fit = fitted.value();
+  const TriangleMesh& mesh = character.bind_mesh;
+  const SphereSet& set = fit.body.set;
+  const float diag = fit.body.diagonal;
+
+  nlohmann::json doc;
+  doc["version"] = 1;
+  doc["generator"] = "spherig fit";
+  doc["source"] = cmd.file;
+  doc["pose"] = "bind";
+  doc["space"] = "bind: the stored vertex positions, where every skinning matrix is identity";
+  doc["diagonal"] = diag;
+  doc["parameters"] = fit_parameters_json(cmd.fit, options.value());
+
+  std::vector<uint32_t> region_triangles(fit.regions.regions.size(), 0);
+  for (uint32_t r : fit.triangle_region) ++region_triangles[r];
+  std::vector<double> region_f(fit.regions.regions.size(), 0.0);
+  std::vector<uint32_t> region_points(fit.regions.regions.size(), 0);
+
+  nlohmann::json spheres = nlohmann::json::array();
+  std::vector<Sphere> plain;
+  double f_sum = 0.0, f_min = INFINITY;
+  uint32_t f_count = 0;
+  std::vector<glm::vec3> points;
+  for (size_t s = 0; s < set.spheres.size(); ++s) {
+    const FittedSphere& fs = set.spheres[s];
+    plain.push_back(fs.sphere);
+    points.clear();
+    nlohmann::json contacts = nlohmann::json::array();
+    for (const SurfaceSample& c : set.contacts_of(s)) {
+      const glm::uvec3 t = mesh.triangles[c.triangle];
+      points.push_back((1.0f - c.barycentric.x - c.barycentric.y) * mesh.positions[t.x] +
+                       c.barycentric.x * mesh.positions[t.y] + c.barycentric.y * mesh.positions[t.z]);
+      contacts.push_back({c.triangle, c.barycentric.x, c.barycentric.y});
+    }
+    const SeedError f = seed_error(fs.sphere, points, {});
+    f_sum += f.sum;
+    f_count += f.count;
+    if (f.count > 0) f_min = std::min(f_min, f.min);
+    region_f[fs.region] += f.sum;
+    region_points[fs.region] += f.count;
+    spheres.push_back({{"center", vec(fs.sphere.center)},
+                       {"radius", fs.sphere.radius},
+                       {"region", fit.regions.regions[fs.region].name},
+                       {"joint", character.skeleton.nodes[fit.sphere_joint[s]].name},
+                       {"level", fs.level},
+                       {"arc", fs.arc},
+                       {"method", fs.level == kGapLevel ? "gap" : method_name(fs.method)},
+                       {"contacts", contacts},
+                       {"f", {{"sum", f.sum}, {"mean", f.mean}, {"min", f.min}}}});
+  }
+  doc["spheres"] = spheres;
+
+  nlohmann::json regions = nlohmann::json::array();
+  std::printf("%s: %u triangles, %zu regions, D = %.4g (bind pose)\n", cmd.file.c_str(),
+              uint32_t(mesh.triangles.size()), fit.specs.size(), double(diag));
+  std::printf("  %-16s %9s %7s %6s %7s %7s %9s\n", "region", "triangles", "levels", "kept", "misses", "spheres", "mean f_i");
+  for (size_t i = 0; i < fit.specs.size(); ++i) {
+    const RegionFitSpec& spec = fit.specs[i];
+    const RegionFitReport& rep = fit.body.regions[i];
+    const Region& region = fit.regions.regions[spec.label];
+    const double mean_f = region_points[spec.label] ? region_f[spec.label] / region_points[spec.label] : 0.0;
+    std::printf("  %-16s %9u %7u %6u %7u %7u %8.3f%%\n", region.name.c_str(), region_triangles[spec.label], rep.levels,
+                rep.kept_levels, rep.misses, rep.spheres, 100.0 * mean_f / diag);
+    regions.push_back({{"name", region.name},
+                       {"first_joint", character.skeleton.nodes[region.first_joint].name},
+                       {"triangles", region_triangles[spec.label]},
+                       {"per_level", spec.per_level},
+                       {"delta", rep.delta},
+                       {"levels", rep.levels},
+                       {"kept_levels", rep.kept_levels},
+                       {"rays", rep.rays},
+                       {"misses", rep.misses},
+                       {"spheres", rep.spheres},
+                       {"axis", {{"origin", vec(spec.axis.origin)}, {"direction", vec(spec.axis.direction)},
+                                 {"low", spec.axis.low}, {"high", spec.axis.high}}}});
+  }
+  doc["regions"] = regions;
+  std::printf("  spheres: %zu (%u from levels, %u gap spheres, %u removed for the budget); fit %.3f s\n",
+              set.spheres.size(), fit.body.level_spheres, fit.body.gap_spheres, fit.body.removed_for_budget, fit_seconds);
+
+  nlohmann::json metrics;
+  metrics["sphere_count"] = set.spheres.size();
+  metrics["seed_error"] = {{"F", f_sum}, {"mean_f", f_count ? f_sum / f_count : 0.0}, {"min_f", f_count ? f_min : 0.0}};
+  if (cmd.metrics && !plain.empty()) {
+    if (tty) std::fprintf(stderr, "measuring (METRICS.md) ...\r");
+    const auto t1 = std::chrono::steady_clock::now();
+    auto m = evaluate_sphere_set(mesh, plain, diag);
+    const double metric_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    if (!m) {
+      std::fprintf(stderr, "spherig fit: metrics: %s\n", m.error().message.c_str());
+      return 1;
+    }
+    const SphereSetMetrics& r = m.value();
+    nlohmann::json coverage;
+    for (size_t i = 0; i < r.coverage.size(); ++i) {
+      std::ostringstream key;
+      key << r.coverage_epsilons[i];
+      coverage[key.str()] = r.coverage[i];
+    }
+    metrics["coverage"] = coverage;
+    metrics["uncovered_max"] = r.uncovered_max;
+    metrics["uncovered_mean"] = r.uncovered_mean;
+    metrics["overhang_max"] = r.overhang_max;
+    metrics["overhang_mean"] = r.overhang_mean;
+    metrics["hausdorff"] = r.hausdorff;
+    metrics["hausdorff_percent_D"] = r.percent_of_diagonal(r.hausdorff);
+    std::printf("  coverage(0 / 0.5 / 1 / 2 %% D): %.2f / %.2f / %.2f / %.2f %%\n", 100 * r.coverage[0],
+                100 * r.coverage[1], 100 * r.coverage[2], 100 * r.coverage[3]);
+    std::printf("  uncovered max %.2f %% D, overhang max %.2f %% D, Hausdorff %.2f %% D\n",
+                r.percent_of_diagonal(r.uncovered_max), r.percent_of_diagonal(r.overhang_max),
+                r.percent_of_diagonal(r.hausdorff));
+    if (r.volume) {
+      metrics["outside_volume"] = r.volume->outside;
+      metrics["covered_volume"] = r.volume->covered;
+      metrics["iou"] = r.volume->iou;
+      std::printf("  outside volume %.1f %%, covered volume %.1f %%, IoU %.1f %%\n", 100 * r.volume->outside,
+                  100 * r.volume->covered, 100 * r.volume->iou);
+    }
+    std::printf("  mean f_i %.3f %% D, F = %.4g; metrics %.2f s\n", 100.0 * (f_count ? f_sum / f_count : 0.0) / diag,
+                f_sum, metric_seconds);
+  }
+  doc["metrics"] = metrics;
+
+  std::string problem;
+  if (!write_atomically(cmd.output, doc.dump(1) + "\n", &problem)) {
+    std::fprintf(stderr, "spherig fit: %s\n", problem.c_str());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+
+void add_fit_command(CLI::App& app, int& exit_code) {
+  auto* cmd = app.add_subcommand("fit", "Fit spheres to every body region in the bind pose (JSON out)");
+  auto* c = new FitCommand;
+  cmd->add_option("file", c->file, "glTF 2.0 file (.gltf or .glb)")->required();
+  add_fit_arguments(*cmd, c->fit);
+  cmd->add_flag("!--no-metrics", c->metrics, "skip the METRICS.md figures");
+  cmd->add_option("-o,--output", c->output, "output JSON file")->required();
+  cmd->callback([c, &exit_code] { exit_code = run_fit(*c); });
+}
+
+}  // namespace spherig::cli

@@ -1,0 +1,36 @@
+// The fitting options shared by every subcommand that fits (fit, experiment, ...): registered
+// on the command line as text, then parsed and checked into CharacterFitOptions.
+#pragma once
+
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json_fwd.hpp>
+
+#include "spherig/character_fit.h"
+#include "spherig/result.h"
+
+namespace spherig::cli {
+
+struct FitArguments {
+  uint32_t rays = 80;
+  std::string delta = "auto";          // "auto" or a step in model units
+  std::string per_level = "torso=2,limbs=1";
+  std::string method = "m2";           // m1 | m2 | m1a
+  double pd = 0.3;
+  std::string max_spheres;             // "N", "N,region=M,...", "region=M,..." or empty
+  bool gap_fill = true;
+  double coverage_target = 0.995;
+};
+
+// Adds --rays, --delta, --per-level, --method, --pd, --max-spheres, --no-gap-fill,
+// --coverage-target to `cmd`.
+void add_fit_arguments(CLI::App& cmd, FitArguments& args);
+
+// Parses and validates; the error names the option and the bad value.
+Result<CharacterFitOptions> parse_fit_arguments(const FitArguments& args);
+
+// The parameters as they go into the spheres JSON.
+nlohmann::json fit_parameters_json(const FitArguments& args, const CharacterFitOptions& options);
+
+}  // namespace spherig::cli
