@@ -914,8 +914,10 @@ Result<Character> load_character_unsafe(const std::string& path, const LoadOptio
           else influences.emplace_back(w, j);
         }
       }
-      std::stable_sort(influences.begin(), influences.end(),
-                       [](const auto& a, const auto& b) { return a.first > b.first; });
+      // Stable insertion sort, descending by weight: at most 4 per set, no temporary buffer.
+      for (size_t i = 1; i < influences.size(); ++i)
+        for (size_t k = i; k > 0 && influences[k].first > influences[k - 1].first; --k)
+          std::swap(influences[k], influences[k - 1]);
       if (influences.size() > K) influences.resize(K);
       float sum = 0.0f;
       for (const auto& e : influences) sum += e.first;
