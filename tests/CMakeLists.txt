@@ -24,3 +24,12 @@ endif()
 if(SPHERIG_BENCHMARKS)
   add_subdirectory(benchmarks)
 endif()
+
+if(SPHERIG_TESTS)
+  # The default character and its generator (examples/make_humanoid).
+  spherig_test(humanoid_tests
+    SOURCES examples/make_humanoid_test.cpp examples/triangle_geometry.cpp examples/triangle_geometry_test.cpp
+    LIBS humanoid_generator spherig_core TinyGLTF::TinyGLTF)
+  add_test(NAME make_humanoid_runs
+    COMMAND make_humanoid -o ${CMAKE_CURRENT_BINARY_DIR}/humanoid_generated.glb)
+endif()
