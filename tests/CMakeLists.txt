@@ -2,9 +2,10 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# spherig_test(NAME SOURCES... LIBS ...): one gtest executable, its cases registered with ctest.
+# spherig_test(NAME [ONE_PROCESS] SOURCES... LIBS ...): one gtest executable, its cases registered
+# with ctest one by one, or as one test when ONE_PROCESS (cases share an expensive fixture).
 function(spherig_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "ONE_PROCESS" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -12,7 +13,12 @@ function(spherig_test name)
     SPHERIG_DATA_DIR="${SPHERIG_DATA_DIR}"
     SPHERIG_SHARED_DATA_DIR="${SPHERIG_SHARED_DATA_DIR}"
     SPHERIG_BINARY_DIR="${CMAKE_BINARY_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  if(ARG_ONE_PROCESS)
+    add_test(NAME ${name} COMMAND ${name})
+    set_tests_properties(${name} PROPERTIES TIMEOUT 900)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  endif()
 endfunction()
 
 if(SPHERIG_TESTS)
@@ -72,4 +78,14 @@ if(SPHERIG_TESTS)
       set_tests_properties(cli_info_broken_${stem} PROPERTIES WILL_FAIL TRUE)
     endforeach()
   endif()
+  # The default character and its generator (examples/make_humanoid).
+  # One process: every case reads the same generated character, made once (several seconds).
+  spherig_test(humanoid_tests ONE_PROCESS
+    SOURCES
+      examples/make_humanoid_test.cpp
+      examples/triangle_geometry.cpp
+      examples/triangle_geometry_test.cpp
+    LIBS humanoid_generator spherig_core TinyGLTF::TinyGLTF)
+  add_test(NAME make_humanoid_runs
+    COMMAND make_humanoid -o ${CMAKE_CURRENT_BINARY_DIR}/humanoid_generated.glb)
 endif()
