@@ -1,7 +1,16 @@
 #!/usr/bin/env bash
-# The README's main command: set-up, build, and the main job on the project's own character.
+# The README's main command: set-up, build, and the main job on the project's own character:
+# what the file holds, its body regions, and the rest-pose sphere fit written to out/.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 build_dir="${SPHERIG_BUILD_DIR:-build}"
-"$build_dir/examples/spherig" info data/humanoid.glb
+character="${1:-data/humanoid.glb}"
+mkdir -p out
+"$build_dir/examples/spherig" info "$character"
+echo
+"$build_dir/examples/spherig" regions "$character"
+echo
+"$build_dir/examples/spherig" fit "$character" -o out/spheres.json
+echo
+echo "wrote out/spheres.json (schema: docs/spheres.schema.json)"
