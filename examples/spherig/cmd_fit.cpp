@@ -130,8 +130,10 @@ int run_fit(const FitCommand& cmd) {
                                  {"low", spec.axis.low}, {"high", spec.axis.high}}}});
   }
   doc["regions"] = regions;
-  std::printf("  spheres: %zu (%u from levels, %u gap spheres, %u removed for the budget); fit %.3f s\n",
-              set.spheres.size(), fit.body.level_spheres, fit.body.gap_spheres, fit.body.removed_for_budget, fit_seconds);
+  std::printf("  spheres: %zu (%u from levels, %u of them trimmed, %u dropped; %u gap spheres; %u removed for the budget)\n",
+              set.spheres.size(), fit.body.level_spheres, fit.body.trimmed, fit.body.dropped, fit.body.gap_spheres,
+              fit.body.removed_for_budget);
+  std::printf("  fit %.3f s\n", fit_seconds);
 
   nlohmann::json metrics;
   metrics["sphere_count"] = set.spheres.size();

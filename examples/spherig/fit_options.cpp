@@ -41,6 +41,9 @@ void add_fit_arguments(CLI::App& cmd, FitArguments& a) {
   cmd.add_flag("!--no-gap-fill", a.gap_fill, "keep only the paper's level spheres");
   cmd.add_option("--coverage-target", a.coverage_target, "share of the surface the gap pass covers")
       ->capture_default_str();
+  cmd.add_option("--max-overhang", a.max_overhang,
+                 "trim level spheres reaching further out of the body (fraction of D, 0 = off)")
+      ->capture_default_str();
 }
 
 Result<CharacterFitOptions> parse_fit_arguments(const FitArguments& a) {
@@ -86,6 +89,9 @@ Result<CharacterFitOptions> parse_fit_arguments(const FitArguments& a) {
   if (!(a.coverage_target >= 0.0 && a.coverage_target <= 1.0))
     return Error{"--coverage-target must be in [0, 1], got " + std::to_string(a.coverage_target)};
   o.body.coverage_target = float(a.coverage_target);
+  if (!(a.max_overhang >= 0.0 && a.max_overhang < 1.0))
+    return Error{"--max-overhang must be in [0, 1) (a fraction of D), got " + std::to_string(a.max_overhang)};
+  o.body.max_overhang = float(a.max_overhang);
   return o;
 }
 
@@ -100,6 +106,7 @@ nlohmann::json fit_parameters_json(const FitArguments& a, const CharacterFitOpti
           {"gap_fill", o.body.gap_fill},
           {"coverage_target", o.body.coverage_target},
           {"coverage_epsilon", o.body.coverage_epsilon},
+          {"max_overhang", o.body.max_overhang},
           {"max_spheres", o.body.max_spheres},
           {"region_budgets", budgets}};
 }

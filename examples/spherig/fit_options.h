@@ -20,11 +20,12 @@ struct FitArguments {
   double pd = 0.3;
   std::string max_spheres;             // "N", "N,region=M,...", "region=M,..." or empty
   bool gap_fill = true;
-  double coverage_target = 0.995;
+  double coverage_target = 0.997;
+  double max_overhang = 0.015;         // fraction of D; 0 = no trimming
 };
 
 // Adds --rays, --delta, --per-level, --method, --pd, --max-spheres, --no-gap-fill,
-// --coverage-target to `cmd`.
+// --coverage-target, --max-overhang to `cmd`.
 void add_fit_arguments(CLI::App& cmd, FitArguments& args);
 
 // Parses and validates; the error names the option and the bad value.

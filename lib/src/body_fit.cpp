@@ -16,6 +16,7 @@
 #include "spherig/metrics.h"
 #include "spherig/ray_caster.h"
 #include "spherig/sphere_fit.h"
+#include "spherig/sphere_trim.h"
 
 namespace spherig {
 namespace {
@@ -144,6 +145,8 @@ Status validate_body_fit(std::span<const RegionFitSpec> regions, const BodyFitOp
   if (options.max_spheres > 0 && options.max_spheres < regions.size())
     return Error{"max-spheres " + std::to_string(options.max_spheres) + " is below the number of regions (" +
                  std::to_string(regions.size()) + "): every region needs at least one sphere"};
+  if (!(options.max_overhang >= 0.0f) || !std::isfinite(options.max_overhang))
+    return Error{"max-overhang must be >= 0 (0 = off), got " + std::to_string(options.max_overhang)};
   if (!(options.coverage_epsilon >= 0.0f) || !(options.coverage_target >= 0.0f && options.coverage_target <= 1.0f))
     return Error{"coverage target must be in [0, 1] and epsilon >= 0"};
   return {};
@@ -166,7 +169,6 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
     if (Status s = fit_region(mesh, caster.value(), regions[i], options, fit.set, fit.regions[i]); !s)
       return Error{"region " + std::to_string(regions[i].label) + ": " + s.message()};
   }
-  fit.level_spheres = uint32_t(fit.set.spheres.size());
 
   std::vector<uint32_t> region_budget;
   for (const RegionFitSpec& r : regions) {
@@ -176,18 +178,24 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
   const float epsilon = options.coverage_epsilon * fit.diagonal;
   auto samples = coverage_samples(mesh, labels, options.gap_samples, options.gap_seed);
   if (!samples) return samples.error();
+  auto query = MeshQuery::build(mesh);
+  if (!query) return query.error();
+  if (options.max_overhang > 0.0f) {
+    const TrimStats trim = trim_overhang(mesh, query.value(), options.max_overhang * fit.diagonal, fit.set);
+    fit.trimmed = trim.trimmed;
+    fit.dropped = trim.dropped;
+  }
+  fit.level_spheres = uint32_t(fit.set.spheres.size());
   fit.removed_for_budget = enforce_budget(samples.value(), epsilon, options.max_spheres, region_budget, fit.set);
   fit.sample_coverage_levels = sample_coverage(samples.value().points, fit.set.spheres, epsilon);
   fit.sample_coverage_final = fit.sample_coverage_levels;
   if (options.gap_fill) {
-    auto query = MeshQuery::build(mesh);
-    if (!query) return query.error();
     GapFillOptions gap;
     gap.epsilon = epsilon;
     gap.coverage_target = options.coverage_target;
     gap.max_spheres = options.max_spheres;
     gap.region_budget = region_budget;
-    auto stats = close_gaps(mesh, caster.value(), query.value(), samples.value(), gap, fit.set);
+    auto stats = close_gaps(caster.value(), query.value(), samples.value(), gap, fit.set);
     if (!stats) return stats.error();
     fit.gap_spheres = stats.value().added;
     fit.sample_coverage_final = stats.value().coverage_after;

@@ -67,8 +67,8 @@ double sample_coverage(std::span<const glm::vec3> points, std::span<const Fitted
   return double(covered) / double(points.size());
 }
 
-Result<GapFillStats> close_gaps(const TriangleMesh& mesh, const RayCaster& caster, const MeshQuery& query,
-                                const CoverageSamples& samples, const GapFillOptions& options, SphereSet& set) {
+Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query, const CoverageSamples& samples,
+                                const GapFillOptions& options, SphereSet& set) {
   const size_t n = samples.points.size();
   std::vector<float> gap(n, std::numeric_limits<float>::infinity());
   for (size_t i = 0; i < n; ++i)
@@ -82,70 +82,108 @@ Result<GapFillStats> close_gaps(const TriangleMesh& mesh, const RayCaster& caste
     const uint32_t budget = r < options.region_budget.size() ? options.region_budget[r] : 0;
     return budget > 0 && r < region_count.size() && region_count[r] >= budget;
   };
-  auto covered_share = [&] {
-    return n == 0 ? 1.0 : double(std::count_if(gap.begin(), gap.end(), [&](float g) { return g <= options.epsilon; })) / double(n);
+  size_t covered = size_t(std::count_if(gap.begin(), gap.end(), [&](float g) { return g <= options.epsilon; }));
+  auto share = [&] { return n == 0 ? 1.0 : double(covered) / double(n); };
+  auto budget_left = [&] { return options.max_spheres == 0 || set.spheres.size() < options.max_spheres; };
+  auto gain_of = [&](const Sphere& s) {
+    uint32_t g = 0;
+    for (size_t i = 0; i < n; ++i)
+      if (gap[i] > options.epsilon && gap_of(samples.points[i], s) <= options.epsilon) ++g;
+    return g;
   };
 
   GapFillStats stats;
-  stats.coverage_before = covered_share();
-  std::vector<char> skip(n, 0);  // samples that cannot get a sphere (open mesh, full region)
-  const float diag_hint = std::max(options.epsilon, 1e-6f);
-  double coverage = stats.coverage_before;
-  while (coverage < options.coverage_target &&
-         (options.max_spheres == 0 || set.spheres.size() < options.max_spheres)) {
-    // Worst-covered sample first; ties by index, so the order is deterministic.
-    size_t worst = n;
+  stats.coverage_before = share();
+  std::vector<char> tried(n, 0);  // samples that already seeded a candidate
+  const float nudge = std::max(options.epsilon, 1e-6f) * 1e-3f;
+  while (share() < options.coverage_target && budget_left()) {
+    // Candidates: the medial ball of every k-th uncovered sample not tried before.
+    std::vector<size_t> seeds;
     for (size_t i = 0; i < n; ++i)
-      if (!skip[i] && gap[i] > options.epsilon && (worst == n || gap[i] > gap[worst])) worst = i;
-    if (worst == n) break;
-    const uint32_t region = samples.regions[worst];
-    if (region_full(region)) {
+      if (gap[i] > options.epsilon && !tried[i] && !region_full(samples.regions[i])) seeds.push_back(i);
+    if (seeds.empty()) break;
+    const size_t stride = (seeds.size() + options.candidates - 1) / options.candidates;
+    struct Candidate {
+      Sphere sphere;
+      size_t seed;
+      uint32_t gain;
+    };
+    std::vector<Candidate> candidates;
+    for (size_t k = 0; k < seeds.size(); k += stride) {
+      const size_t i = seeds[k];
+      tried[i] = 1;
+      const glm::vec3 p = samples.points[i], nrm = samples.normals[i];
+      Ray ray{p - nrm * nudge, -nrm};
+      RayHit hit;
+      caster.cast(kAnyRegion, std::span(&ray, 1), std::span(&hit, 1), RayBatching::kSingle);
+      if (!hit.hit()) {
+        ++stats.unfixable;
+        continue;
+      }
+      const float r = medial_radius(query, p, nrm, 0.5f * hit.distance);
+      if (!(r > 0.0f)) {
+        ++stats.unfixable;
+        continue;
+      }
+      const Sphere s{p - nrm * r, r};
+      candidates.push_back({s, i, gain_of(s)});
+    }
+    // Lazy greedy set cover: gains only shrink as spheres are added, so a candidate whose
+    // recomputed gain still tops the stale gains of the others is the best one.
+    auto better = [](const Candidate& a, const Candidate& b) {
+      return a.gain < b.gain || (a.gain == b.gain && a.seed > b.seed);
+    };
+    std::make_heap(candidates.begin(), candidates.end(), better);
+    bool accepted = false;
+    while (!candidates.empty() && share() < options.coverage_target && budget_left()) {
+      std::pop_heap(candidates.begin(), candidates.end(), better);
+      Candidate c = candidates.back();
+      candidates.pop_back();
+      if (region_full(samples.regions[c.seed])) continue;
+      c.gain = gain_of(c.sphere);
+      if (c.gain == 0) continue;
+      if (!candidates.empty() && better(c, candidates.front())) {
+        candidates.push_back(c);
+        std::push_heap(candidates.begin(), candidates.end(), better);
+        continue;
+      }
+      // Defining points: the seed and the covered samples of its region nearest to it. Near
+      // the seed the surface is tangent to the ball, so holding them grows the radius only by
+      // about (spacing)²/2r.
+      FittedSphere fs;
+      fs.sphere = c.sphere;
+      fs.region = samples.regions[c.seed];
+      fs.level = kGapLevel;
+      fs.method = FitMethod::kM1;
+      fs.first_contact = uint32_t(set.contacts.size());
+      std::vector<std::pair<float, uint32_t>> near;
+      const glm::vec3 seed_point = samples.points[c.seed];
       for (size_t i = 0; i < n; ++i)
-        if (samples.regions[i] == region) skip[i] = 1;
-      continue;
+        if (i != c.seed && samples.regions[i] == fs.region && gap_of(samples.points[i], c.sphere) <= options.epsilon)
+          near.emplace_back(glm::distance(samples.points[i], seed_point), uint32_t(i));
+      const size_t keep = std::min<size_t>(near.size(), options.max_contacts > 0 ? options.max_contacts - 1 : 0);
+      std::partial_sort(near.begin(), near.begin() + keep, near.end());
+      std::vector<uint32_t> defining{uint32_t(c.seed)};
+      for (size_t k = 0; k < keep; ++k) defining.push_back(near[k].second);
+      for (uint32_t i : defining) {
+        set.contacts.push_back(samples.samples[i]);
+        fs.sphere.radius = std::max(fs.sphere.radius, glm::distance(fs.sphere.center, samples.points[i]));
+      }
+      fs.contact_count = uint32_t(defining.size());
+      set.spheres.push_back(fs);
+      if (fs.region >= region_count.size()) region_count.resize(fs.region + 1, 0);
+      ++region_count[fs.region];
+      ++stats.added;
+      accepted = true;
+      for (size_t i = 0; i < n; ++i) {
+        const bool was = gap[i] <= options.epsilon;
+        gap[i] = std::min(gap[i], gap_of(samples.points[i], fs.sphere));
+        if (!was && gap[i] <= options.epsilon) ++covered;
+      }
     }
-    const glm::vec3 p = samples.points[worst], nrm = samples.normals[worst];
-    // The opposite wall along the inward normal bounds the ball by half the chord.
-    Ray ray{p - nrm * (diag_hint * 1e-3f), -nrm};
-    RayHit hit;
-    caster.cast(kAnyRegion, std::span(&ray, 1), std::span(&hit, 1), RayBatching::kSingle);
-    if (!hit.hit()) {
-      skip[worst] = 1;
-      ++stats.unfixable;
-      continue;
-    }
-    const float r = medial_radius(query, p, nrm, 0.5f * hit.distance);
-    if (!(r > 0.0f)) {
-      skip[worst] = 1;
-      ++stats.unfixable;
-      continue;
-    }
-    FittedSphere fs;
-    fs.sphere = {p - nrm * r, r};
-    fs.region = region;
-    fs.level = kGapLevel;
-    fs.method = FitMethod::kM1;
-    fs.first_contact = uint32_t(set.contacts.size());
-    // Defining points: p, then covered samples of the same region spread over the ball
-    // (every k-th in index order), so a refit from them rebuilds the ball.
-    std::vector<uint32_t> inside;
-    for (size_t i = 0; i < n; ++i)
-      if (i != worst && samples.regions[i] == region && gap_of(samples.points[i], fs.sphere) <= options.epsilon)
-        inside.push_back(uint32_t(i));
-    set.contacts.push_back(samples.samples[worst]);
-    const size_t keep = std::min<size_t>(inside.size(), options.max_contacts > 0 ? options.max_contacts - 1 : 0);
-    for (size_t k = 0; k < keep; ++k) set.contacts.push_back(samples.samples[inside[k * inside.size() / keep]]);
-    fs.contact_count = uint32_t(set.contacts.size()) - fs.first_contact;
-    set.spheres.push_back(fs);
-    if (region >= region_count.size()) region_count.resize(region + 1, 0);
-    ++region_count[region];
-    ++stats.added;
-    for (size_t i = 0; i < n; ++i) gap[i] = std::min(gap[i], gap_of(samples.points[i], fs.sphere));
-    // The touched sample is covered by construction; guard against float rounding anyway.
-    gap[worst] = std::min(gap[worst], 0.0f);
-    coverage = covered_share();
+    if (!accepted && candidates.empty() && seeds.size() <= options.candidates) break;
   }
-  stats.coverage_after = coverage;
+  stats.coverage_after = share();
   return stats;
 }
 

@@ -138,7 +138,8 @@ TEST(BodyFit, GapSpheresStayInsideTheSurface) {
   for (const FittedSphere& s : f.set.spheres) {
     if (s.level != kGapLevel) continue;
     EXPECT_TRUE(query.value().inside(s.sphere.center));
-    EXPECT_LE(s.sphere.radius, query.value().distance(s.sphere.center) * 1.002f + 1e-6f);
+    // Inscribed, grown only to hold the nearest samples: by far less than ε.
+    EXPECT_LE(s.sphere.radius, query.value().distance(s.sphere.center) + o.coverage_epsilon * f.diagonal);
     EXPECT_GE(s.contact_count, 1u);
   }
 }
@@ -181,7 +182,9 @@ TEST(BodyFit, RaysOnlySeeTheirRegion) {
   for (size_t s = 1; s < f.set.spheres.size(); ++s) {
     const FittedSphere &a = f.set.spheres[s - 1], &b = f.set.spheres[s];
     EXPECT_LE(a.region, b.region);
-    if (a.region == b.region && b.level != kGapLevel) EXPECT_LT(a.level, b.level);
+    if (a.region == b.region && b.level != kGapLevel) {
+      EXPECT_LT(a.level, b.level);
+    }
   }
 }
 

@@ -1,7 +1,7 @@
 // Fitting a whole body in the rest pose (DESIGN.md §1–2): every region is traversed by a disk
 // of rays along its own axis, each level's contact points are split into arcs and bounded by
-// spheres (M1, M2 or M1-A), levels are kept by penetration depth, then the gaps are closed and
-// the sphere budget is honoured.
+// spheres (M1, M2 or M1-A), levels are kept by penetration depth; then level spheres that
+// stick out are trimmed, the gaps are closed and the sphere budget is honoured.
 #pragma once
 
 #include <cstdint>
@@ -29,10 +29,11 @@ struct BodyFitOptions {
   FitMethod method = FitMethod::kM2;
   float pd = 0.3f;                  // penetration depth in [0, 1)
   bool gap_fill = true;             // close gaps after the paper's levels
+  float max_overhang = 0.015f;      // trim level spheres sticking out further (fraction of D); 0 = off
   float coverage_epsilon = 0.005f;  // as a fraction of the bounding-box diagonal D
-  float coverage_target = 0.995f;   // share of gap samples the gap pass aims to cover
+  float coverage_target = 0.997f;   // share of gap samples the gap pass aims to cover
   uint32_t max_spheres = 0;         // total budget; 0 = none
-  uint32_t gap_samples = 20000;     // the gap pass's own surface samples
+  uint32_t gap_samples = 50000;     // the gap pass's own surface samples
   uint64_t gap_seed = 3;            // their seed (not METRICS.md's 1, so figures stay honest)
   uint32_t min_arc_hits = 3;        // an arc with fewer hits gets no sphere at that level
 };
@@ -56,6 +57,8 @@ struct BodyFit {
   uint32_t level_spheres = 0;            // spheres from the paper's levels
   uint32_t gap_spheres = 0;              // added by the gap pass
   uint32_t removed_for_budget = 0;
+  uint32_t trimmed = 0;                  // level spheres shrunk for overhang
+  uint32_t dropped = 0;                  // level spheres removed by trimming
   double sample_coverage_levels = 0.0;   // gap-sample coverage after the levels
   double sample_coverage_final = 0.0;    // and at the end
 };

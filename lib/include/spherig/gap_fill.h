@@ -35,6 +35,7 @@ struct GapFillOptions {
   uint32_t max_spheres = 0;         // total budget including existing spheres; 0 = unlimited
   std::span<const uint32_t> region_budget;  // per region label; 0 or absent = unlimited
   uint32_t max_contacts = 16;       // defining points kept per gap sphere
+  uint32_t candidates = 800;        // candidate balls per round of the greedy cover
 };
 
 struct GapFillStats {
@@ -44,13 +45,16 @@ struct GapFillStats {
   uint32_t unfixable = 0;  // uncovered samples whose inward ray found no opposite wall
 };
 
-// Adds gap spheres to `set` (appended, level kGapLevel, method kM1). Each new sphere touches
-// the worst-covered sample p: its centre lies on p's inward normal and its radius is the
-// largest for which the ball stays inside the surface (bisection on `query` distances, capped
-// by half the chord to the opposite wall found with `caster`). Its defining points are p and
-// the samples it covers (at most max_contacts, spread over it).
-Result<GapFillStats> close_gaps(const TriangleMesh& mesh, const RayCaster& caster, const MeshQuery& query,
-                                const CoverageSamples& samples, const GapFillOptions& options, SphereSet& set);
+// Adds gap spheres to `set` (appended, level kGapLevel, method kM1) by greedy set cover of the
+// uncovered samples. Candidates are the medial balls of uncovered samples p: centre on p's
+// inward normal, the largest radius for which the ball stays inside the surface (bisection on
+// `query` distances, capped by half the chord to the opposite wall found with `caster`),
+// The candidate covering most uncovered samples is added first (lazy
+// greedy); rounds of new candidates follow until the target or the budget is reached. A gap
+// sphere's defining points are p and the covered samples nearest to it (at most
+// max_contacts), all inside it: the radius grows to hold them, by a little.
+Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query, const CoverageSamples& samples,
+                                const GapFillOptions& options, SphereSet& set);
 
 // Removes spheres until every region is within its budget and the total within max_spheres
 // (0 = unlimited), each time the sphere that alone covers the fewest samples (ties: the

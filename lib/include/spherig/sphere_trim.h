@@ -1,0 +1,28 @@
+// Trimming level spheres that stick out of the body. A disk level's sphere bounds a whole
+// cross-section, so where the body ends or narrows (shoulders, crotch, finger and toe tips) it
+// reaches far outside the surface; the paper accepts this, the goals (Hausdorff, outside
+// volume) do not. The gaps a trimmed sphere leaves are closed afterwards (gap_fill.h).
+#pragma once
+
+#include <cstdint>
+
+#include "spherig/mesh.h"
+#include "spherig/sphere_set.h"
+
+namespace spherig {
+
+class MeshQuery;
+
+struct TrimStats {
+  uint32_t trimmed = 0;  // spheres made smaller
+  uint32_t dropped = 0;  // spheres left with no defining point inside, removed
+};
+
+// Shrinks every level sphere of `set` whose overhang (the largest distance to the surface of
+// its 256 Fibonacci points that lie outside `mesh`) exceeds `max_overhang` (model units):
+// the sphere retracts on the overhanging side, its far side held, until the overhang is within
+// the limit (a few steps). Defining points left outside are dropped from its definition; a
+// sphere left with none is removed. Gap spheres are untouched. Order is kept.
+TrimStats trim_overhang(const TriangleMesh& mesh, const MeshQuery& query, float max_overhang, SphereSet& set);
+
+}  // namespace spherig

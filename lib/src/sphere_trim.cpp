@@ -1,0 +1,67 @@
+// Overhang trimming of level spheres (see sphere_trim.h): each step measures the overhang on the
+// METRICS.md Fibonacci probes and moves the centre away from the overhanging probes by half
+// the excess while the radius shrinks by the same half, so the opposite side stays put.
+#include "spherig/sphere_trim.h"
+
+#include <algorithm>
+#include <array>
+
+#include <glm/geometric.hpp>
+
+#include "spherig/mesh_query.h"
+#include "spherig/metrics.h"
+
+namespace spherig {
+namespace {
+
+constexpr int kSteps = 8;
+
+glm::vec3 contact_point(const TriangleMesh& mesh, const SurfaceSample& c) {
+  const glm::uvec3 t = mesh.triangles[c.triangle];
+  return (1.0f - c.barycentric.x - c.barycentric.y) * mesh.positions[t.x] + c.barycentric.x * mesh.positions[t.y] +
+         c.barycentric.y * mesh.positions[t.z];
+}
+
+}  // namespace
+
+TrimStats trim_overhang(const TriangleMesh& mesh, const MeshQuery& query, float max_overhang, SphereSet& set) {
+  TrimStats stats;
+  std::array<glm::vec3, 256> probes;
+  fibonacci_points(probes);
+  SphereSet kept;
+  for (size_t s = 0; s < set.spheres.size(); ++s) {
+    FittedSphere fs = set.spheres[s];
+    const auto contacts = set.contacts_of(s);
+    bool trimmed = false;
+    for (int step = 0; fs.level != kGapLevel && step < kSteps; ++step) {
+      float worst = 0.0f;
+      glm::vec3 direction(0.0f);
+      for (const glm::vec3& u : probes) {
+        const glm::vec3 p = fs.sphere.center + u * fs.sphere.radius;
+        if (query.inside(p)) continue;
+        const float d = query.distance(p);
+        worst = std::max(worst, d);
+        if (d > max_overhang) direction += u * (d - max_overhang);
+      }
+      if (worst <= max_overhang || glm::length(direction) == 0.0f) break;
+      const float half = 0.5f * std::min(worst - max_overhang, fs.sphere.radius);
+      fs.sphere.center -= glm::normalize(direction) * half;
+      fs.sphere.radius -= half;
+      trimmed = true;
+    }
+    fs.first_contact = uint32_t(kept.contacts.size());
+    for (const SurfaceSample& c : contacts)
+      if (!trimmed || contains(fs.sphere, contact_point(mesh, c))) kept.contacts.push_back(c);
+    fs.contact_count = uint32_t(kept.contacts.size()) - fs.first_contact;
+    if (fs.contact_count == 0) {
+      ++stats.dropped;
+      continue;
+    }
+    stats.trimmed += trimmed ? 1 : 0;
+    kept.spheres.push_back(fs);
+  }
+  set = std::move(kept);
+  return stats;
+}
+
+}  // namespace spherig
