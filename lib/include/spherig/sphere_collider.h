@@ -1,0 +1,126 @@
+// Sphere collision queries (DESIGN.md §2, self-collision): a character's spheres against each
+// other (broad phase + exact sphere–sphere narrow phase, filtered by region pair) and against
+// external spheres and capsules. Sized once for the character; per frame, a query writes into
+// caller-owned spans and allocates nothing.
+// Broad phase: sort and sweep (Cohen, Lin, Manocha, Ponamgi, "I-COLLIDE: an interactive and
+// exact collision detection system for large-scale environments", I3D 1995: sorted intervals,
+// insertion sort exploiting frame coherence) on one axis, the one of largest variance of the
+// centres, chosen per frame.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "spherig/collision_filter.h"
+#include "spherig/contact.h"
+#include "spherig/result.h"
+#include "spherig/sphere.h"
+
+namespace spherig {
+
+// Candidate pair generation for self queries. kAllPairs tests every pair: the reference.
+enum class BroadPhase : uint8_t { kSweep, kAllPairs };
+
+// What a query writes to its contact span.
+enum class ContactMode : uint8_t {
+  kAll,                   // every contact, ordered by (a, kind, b)
+  kAny,                   // stops at the first contact found (which one: deterministic,
+                          // unspecified); writes it if there is room; no summary
+  kDeepestPerRegionPair,  // self only: one contact per region pair, the deepest (ties: smallest
+                          // (a, b)), in (region_a, region_b) order of the pair, not of the contact
+};
+
+struct ContactQuery {
+  ContactMode mode = ContactMode::kAll;
+  float margin = 0.0f;  // >= 0, model units: pairs with a gap <= margin count (depth >= -margin)
+};
+
+// How much a query found and wrote.
+struct ContactCounts {
+  uint32_t contacts = 0;            // written to the contact span
+  uint32_t contacts_found = 0;      // that exist (kDeepestPerRegionPair: region pairs in contact)
+  uint32_t region_pairs = 0;        // written to the summary span
+  uint32_t region_pairs_found = 0;  // region pairs in contact
+  // True when a span was too short and entries were dropped.
+  bool truncated() const { return contacts < contacts_found || region_pairs < region_pairs_found; }
+};
+
+// Largest sphere count a collider accepts (keeps every count within uint32).
+inline constexpr uint32_t kMaxColliderSpheres = 65536;
+
+// Queries on one character's spheres. Not thread-safe: a query uses the collider's scratch.
+class SphereCollider {
+ public:
+  SphereCollider() = default;
+
+  // Sized for sphere_regions.size() spheres. sphere_regions[i] < filter.region_count() and
+  // sphere_joints[i] (any caller joint id, copied into contacts) are per sphere and fixed.
+  // Fails on size mismatch, a region out of range, or more than kMaxColliderSpheres spheres.
+  static Result<SphereCollider> create(std::span<const uint32_t> sphere_regions,
+                                       std::span<const uint32_t> sphere_joints, CollisionFilter filter,
+                                       BroadPhase broad_phase = BroadPhase::kSweep);
+
+  uint32_t sphere_count() const { return uint32_t(regions_.size()); }
+  const CollisionFilter& filter() const { return filter_; }
+  // Most contacts a self query can find: sphere pairs whose regions the filter allows.
+  uint32_t contact_bound() const { return contact_bound_; }
+  // Most region pairs a self query can report: allowed pairs with spheres on both sides.
+  uint32_t region_pair_bound() const { return uint32_t(pair_regions_.size()); }
+
+  // Self contacts of this frame's spheres (sphere_count() entries, same order as at create).
+  // Writes contacts (size contact_bound() for all of them; a shorter span keeps the smallest
+  // (a, b)) and the per-region-pair summary (size region_pair_bound(); a shorter span keeps the
+  // first pairs) in (region_a, region_b) order; the summary always counts every contact.
+  // Fails on a wrong sphere count, a non-finite centre, a negative or non-finite radius, or a
+  // negative or non-finite margin.
+  Result<ContactCounts> collide_self(std::span<const Sphere> spheres, const ContactQuery& query,
+                                     std::span<Contact> contacts, std::span<RegionPairContact> summary);
+
+  // Contacts of this frame's spheres with external spheres and capsules (b = index in its own
+  // span, kind says which; region_b = joint_b = kNoId), all N × M pairs tested after a bounding
+  // box cull. kAll order: (a, kind, b); a short span keeps the first. Size the span with
+  // world_contact_bound(). Fails as collide_self, on a bad external shape, or on
+  // kDeepestPerRegionPair.
+  Result<ContactCounts> collide_world(std::span<const Sphere> spheres, std::span<const Sphere> world_spheres,
+                                      std::span<const Capsule> world_capsules, const ContactQuery& query,
+                                      std::span<Contact> contacts) const;
+  // Most contacts collide_world can find.
+  size_t world_contact_bound(size_t world_spheres, size_t world_capsules) const {
+    return regions_.size() * (world_spheres + world_capsules);
+  }
+
+ private:
+  struct SortKey {
+    float min;
+    uint32_t id;
+  };
+  struct SweepItem {  // one sphere in sweep order
+    float min, max;
+    glm::vec3 center;
+    float radius;
+    uint32_t id, region;
+  };
+  struct PairState {
+    uint32_t count;
+    float max_depth;
+    uint32_t a, b;
+  };
+
+  void sort_keys(std::span<const Sphere> spheres, int axis, float margin);
+
+  CollisionFilter filter_;
+  BroadPhase broad_phase_ = BroadPhase::kSweep;
+  std::vector<uint32_t> regions_, joints_;
+  std::vector<uint32_t> pair_slot_;     // region × region -> summary slot, kNoId if not tested
+  std::vector<RegionPair> pair_regions_;  // per slot, in (a, b) order
+  uint32_t contact_bound_ = 0;
+  // Per-query scratch, sized at create.
+  std::vector<SortKey> keys_;  // previous frame's order warm-starts the next sort
+  int last_axis_ = -1;
+  std::vector<SweepItem> items_;
+  std::vector<PairState> pairs_;
+  std::vector<uint32_t> touched_;  // slots with contacts this query
+};
+
+}  // namespace spherig

@@ -1,0 +1,434 @@
+#include "spherig/sphere_collider.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <map>
+#include <tuple>
+#include <vector>
+
+#include "lib/test_collision.h"
+
+namespace spherig {
+namespace {
+
+using namespace test;
+
+CollisionFilter humanoid_filter(const CollisionFilterSettings& s = {}) {
+  return CollisionFilter::create(kHumanoidParents, s).value();
+}
+
+SphereCollider make_collider(const SphereLayout& l, BroadPhase bp = BroadPhase::kSweep,
+                             const CollisionFilter& f = humanoid_filter()) {
+  auto c = SphereCollider::create(l.regions, l.joints, f, bp);
+  EXPECT_TRUE(c.ok()) << c.error().message;
+  return std::move(c).value();
+}
+
+struct Query {
+  std::vector<Contact> contacts;
+  std::vector<RegionPairContact> summary;
+  ContactCounts counts;
+};
+
+Query run(SphereCollider& c, std::span<const Sphere> spheres, ContactQuery q = {}) {
+  Query r;
+  r.contacts.resize(c.contact_bound());
+  r.summary.resize(c.region_pair_bound());
+  auto counts = c.collide_self(spheres, q, r.contacts, r.summary);
+  EXPECT_TRUE(counts.ok()) << counts.error().message;
+  r.counts = counts.value();
+  r.contacts.resize(r.counts.contacts);
+  r.summary.resize(r.counts.region_pairs);
+  return r;
+}
+
+// Every filtered pair within reach, by the definition (double loop, any order of discovery).
+std::vector<std::pair<uint32_t, uint32_t>> brute_force(const SphereLayout& l, const CollisionFilter& f, float margin) {
+  std::vector<std::pair<uint32_t, uint32_t>> out;
+  for (uint32_t a = 0; a < l.spheres.size(); ++a)
+    for (uint32_t b = a + 1; b < l.spheres.size(); ++b) {
+      const glm::vec3 v = l.spheres[b].center - l.spheres[a].center;
+      const float reach = l.spheres[a].radius + l.spheres[b].radius + margin;
+      if (f.allows(l.regions[a], l.regions[b]) && glm::dot(v, v) <= reach * reach) out.push_back({a, b});
+    }
+  return out;
+}
+
+bool same_bits(const Contact& x, const Contact& y) {
+  return x.a == y.a && x.b == y.b && x.region_a == y.region_a && x.region_b == y.region_b &&
+         x.joint_a == y.joint_a && x.joint_b == y.joint_b && x.kind == y.kind &&
+         std::memcmp(&x.depth, &y.depth, sizeof(float)) == 0 &&
+         std::memcmp(&x.normal, &y.normal, sizeof(glm::vec3)) == 0 &&
+         std::memcmp(&x.point, &y.point, sizeof(glm::vec3)) == 0;
+}
+
+// Random layouts of `n` spheres over the humanoid regions in several distributions.
+enum class Spread { kUniform, kBody, kClustered, kCoincident, kLine, kWildRadii };
+
+SphereLayout random_layout(uint32_t n, Spread spread, uint64_t seed) {
+  if (spread == Spread::kBody) return body_layout(n, seed);
+  Random rng(seed);
+  SphereLayout l;
+  const auto u = [&rng](float lo, float hi) { return lo + (hi - lo) * float(rng.uniform()); };
+  for (uint32_t i = 0; i < n; ++i) {
+    Sphere s;
+    switch (spread) {
+      case Spread::kUniform: s = {{u(0, 2), u(0, 2), u(0, 2)}, u(0, 0.15f)}; break;
+      case Spread::kClustered: {
+        const float k = float(rng.below(4));
+        s = {{k + u(0, 0.1f), 0.5f * k + u(0, 0.1f), u(0, 0.1f)}, u(0, 0.03f)};
+        break;
+      }
+      case Spread::kCoincident: s = {{0.25f, -1.0f, 3.0f}, u(0, 0.1f)}; break;
+      case Spread::kLine: s = {{u(-1, 1), 0.0f, 0.0f}, u(0, 0.02f)}; break;
+      case Spread::kWildRadii:
+        s = {{u(-100, 100), u(-100, 100), u(-100, 100)}, rng.below(10) == 0 ? u(0, 60) : u(0, 1e-3f)};
+        break;
+      case Spread::kBody: break;
+    }
+    l.spheres.push_back(s);
+    l.regions.push_back(rng.below(kHumanoidRegions));
+    l.joints.push_back(rng.below(100));
+  }
+  return l;
+}
+
+TEST(SphereCollider, SweepFindsExactlyTheBruteForcePairs) {
+  const CollisionFilter f = humanoid_filter();
+  for (uint32_t n : {0u, 1u, 2u, 50u, 500u})
+    for (Spread spread : {Spread::kUniform, Spread::kBody, Spread::kClustered, Spread::kCoincident, Spread::kLine,
+                          Spread::kWildRadii})
+      for (float margin : {0.0f, 0.01f}) {
+        const SphereLayout l = random_layout(n, spread, 100 * n + uint64_t(spread));
+        SphereCollider sweep = make_collider(l, BroadPhase::kSweep), all = make_collider(l, BroadPhase::kAllPairs);
+        const Query s = run(sweep, l.spheres, {.margin = margin}), a = run(all, l.spheres, {.margin = margin});
+        const auto expected = brute_force(l, f, margin);
+        const std::string what = "n " + std::to_string(n) + " spread " + std::to_string(int(spread));
+        ASSERT_EQ(s.contacts.size(), expected.size()) << what;
+        ASSERT_EQ(s.counts.contacts_found, expected.size()) << what;
+        ASSERT_FALSE(s.counts.truncated()) << what;
+        for (size_t i = 0; i < expected.size(); ++i) {  // both sorted by (a, b)
+          ASSERT_EQ(std::make_pair(s.contacts[i].a, s.contacts[i].b), expected[i]) << what;
+          ASSERT_TRUE(same_bits(s.contacts[i], a.contacts[i])) << what;
+        }
+        if (spread == Spread::kCoincident && n == 500) {
+          EXPECT_EQ(expected.size(), sweep.contact_bound());  // every allowed pair
+        }
+      }
+}
+
+TEST(SphereCollider, ContactFieldsFollowTheLayout) {
+  const SphereLayout l = random_layout(300, Spread::kUniform, 3);
+  SphereCollider c = make_collider(l);
+  const Query q = run(c, l.spheres);
+  ASSERT_FALSE(q.contacts.empty());
+  for (const Contact& x : q.contacts) {
+    EXPECT_LT(x.a, x.b);
+    EXPECT_EQ(x.kind, ContactKind::kSelf);
+    EXPECT_EQ(x.region_a, l.regions[x.a]);
+    EXPECT_EQ(x.region_b, l.regions[x.b]);
+    EXPECT_EQ(x.joint_a, l.joints[x.a]);
+    EXPECT_EQ(x.joint_b, l.joints[x.b]);
+    const Sphere &a = l.spheres[x.a], &b = l.spheres[x.b];
+    EXPECT_NEAR(x.depth, a.radius + b.radius - glm::distance(a.center, b.center), 1e-5f);
+    EXPECT_GE(x.depth, -1e-6f);
+    EXPECT_NEAR(glm::length(x.normal), 1.0f, 1e-5f);
+    EXPECT_GT(glm::dot(x.normal, b.center - a.center), 0.0f);
+  }
+}
+
+TEST(SphereCollider, SummaryCountsAndMaxDepthPerRegionPair) {
+  const SphereLayout l = random_layout(400, Spread::kUniform, 4);
+  SphereCollider c = make_collider(l);
+  const Query q = run(c, l.spheres);
+  std::map<std::pair<uint32_t, uint32_t>, std::pair<uint32_t, float>> expected;
+  for (const Contact& x : q.contacts) {
+    auto& e = expected[{std::min(x.region_a, x.region_b), std::max(x.region_a, x.region_b)}];
+    e.second = e.first == 0 ? x.depth : std::max(e.second, x.depth);
+    ++e.first;
+  }
+  ASSERT_EQ(q.summary.size(), expected.size());
+  ASSERT_EQ(q.counts.region_pairs_found, expected.size());
+  size_t i = 0;
+  for (const auto& [pair, e] : expected) {  // std::map order = (region_a, region_b)
+    const RegionPairContact& s = q.summary[i++];
+    EXPECT_EQ(std::make_pair(s.region_a, s.region_b), pair);
+    EXPECT_EQ(s.count, e.first);
+    EXPECT_EQ(s.max_depth, e.second);
+  }
+}
+
+TEST(SphereCollider, DeepestModeGivesTheDeepestContactOfEachPair) {
+  const SphereLayout l = random_layout(400, Spread::kClustered, 5);
+  SphereCollider c = make_collider(l);
+  const Query all = run(c, l.spheres);
+  const Query deepest = run(c, l.spheres, {.mode = ContactMode::kDeepestPerRegionPair});
+  ASSERT_EQ(deepest.contacts.size(), all.summary.size());
+  EXPECT_EQ(deepest.counts.contacts_found, all.summary.size());
+  for (size_t i = 0; i < all.summary.size(); ++i) {
+    const RegionPairContact& s = all.summary[i];
+    const Contact& d = deepest.contacts[i];
+    EXPECT_EQ(std::make_pair(d.a, d.b), std::make_pair(s.deepest_a, s.deepest_b));
+    EXPECT_EQ(d.depth, s.max_depth);
+    // Smallest (a, b) among the contacts of that depth in the pair.
+    const auto it = std::find_if(all.contacts.begin(), all.contacts.end(), [&](const Contact& x) {
+      return std::min(x.region_a, x.region_b) == s.region_a && std::max(x.region_a, x.region_b) == s.region_b &&
+             x.depth == s.max_depth;
+    });
+    ASSERT_NE(it, all.contacts.end());
+    EXPECT_TRUE(same_bits(*it, d));
+  }
+}
+
+TEST(SphereCollider, AnyModeStopsAtOneRealContact) {
+  const SphereLayout l = random_layout(200, Spread::kUniform, 6);
+  SphereCollider c = make_collider(l);
+  const Query all = run(c, l.spheres);
+  const Query any = run(c, l.spheres, {.mode = ContactMode::kAny});
+  ASSERT_EQ(any.contacts.size(), 1u);
+  EXPECT_EQ(any.counts.contacts_found, 1u);
+  EXPECT_TRUE(any.summary.empty());
+  EXPECT_TRUE(std::any_of(all.contacts.begin(), all.contacts.end(), [&](const Contact& x) { return same_bits(x, any.contacts[0]); }));
+  const SphereLayout apart = random_layout(50, Spread::kLine, 7);
+  SphereLayout far = apart;
+  for (uint32_t i = 0; i < far.spheres.size(); ++i) far.spheres[i] = {{float(i), 0, 0}, 0.1f};
+  SphereCollider cf = make_collider(far);
+  EXPECT_TRUE(run(cf, far.spheres, {.mode = ContactMode::kAny}).contacts.empty());
+}
+
+TEST(SphereCollider, ShortSpansKeepTheFirstContactsAndCountAll) {
+  const SphereLayout l = random_layout(300, Spread::kUniform, 8);
+  SphereCollider c = make_collider(l);
+  const Query full = run(c, l.spheres);
+  ASSERT_GT(full.contacts.size(), 20u);
+  for (size_t cap : {size_t(0), size_t(1), size_t(7), full.contacts.size() - 1}) {
+    std::vector<Contact> out(cap);
+    std::vector<RegionPairContact> summary(2);
+    const ContactCounts n = c.collide_self(l.spheres, {}, out, summary).value();
+    EXPECT_EQ(n.contacts, cap);
+    EXPECT_EQ(n.contacts_found, full.contacts.size());
+    EXPECT_TRUE(n.truncated());
+    for (size_t i = 0; i < cap; ++i) EXPECT_TRUE(same_bits(out[i], full.contacts[i])) << cap << " " << i;
+    EXPECT_EQ(n.region_pairs, 2u);
+    EXPECT_EQ(n.region_pairs_found, full.summary.size());
+    EXPECT_EQ(summary[1].count, full.summary[1].count);
+  }
+}
+
+TEST(SphereCollider, ResultsDoNotDependOnPreviousFrames) {
+  // The sweep warm-starts its sort from the last frame; a fresh collider must agree bit for bit.
+  SphereLayout l = body_layout(200, 9);
+  SphereCollider warm = make_collider(l);
+  Random rng(10);
+  for (int frame = 0; frame < 30; ++frame) {
+    const float step = frame == 15 ? 1.0f : 0.01f;  // one jump, and an axis change
+    for (Sphere& s : l.spheres) {
+      s.center += step * glm::vec3(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
+      if (frame == 20) s.center = {s.center.y, s.center.x, s.center.z};
+    }
+    SphereCollider fresh = make_collider(l);
+    const Query w = run(warm, l.spheres), f = run(fresh, l.spheres);
+    ASSERT_EQ(w.contacts.size(), f.contacts.size()) << frame;
+    for (size_t i = 0; i < w.contacts.size(); ++i) ASSERT_TRUE(same_bits(w.contacts[i], f.contacts[i])) << frame;
+    ASSERT_EQ(w.summary.size(), f.summary.size());
+    ASSERT_EQ(brute_force(l, humanoid_filter(), 0.0f).size(), w.contacts.size()) << frame;
+  }
+}
+
+SphereLayout two(const Sphere& a, const Sphere& b) {
+  return {{a, b}, {kLeftHand, kRightHand}, {21, 42}};
+}
+
+TEST(SphereCollider, OverlapAlongXHasClosedFormDepthNormalAndPoint) {
+  const SphereLayout l = two({{1.0f, 2.0f, 3.0f}, 0.3f}, {{1.5f, 2.0f, 3.0f}, 0.3f});
+  SphereCollider c = make_collider(l);
+  const Query q = run(c, l.spheres);
+  ASSERT_EQ(q.contacts.size(), 1u);
+  const Contact& x = q.contacts[0];
+  EXPECT_EQ(x.a, 0u);
+  EXPECT_EQ(x.b, 1u);
+  EXPECT_EQ(x.joint_a, 21u);
+  EXPECT_EQ(x.joint_b, 42u);
+  EXPECT_NEAR(x.depth, 0.1f, 1e-6f);
+  EXPECT_EQ(x.normal, glm::vec3(1, 0, 0));
+  // Overlap segment [1.5 - 0.3, 1.0 + 0.3] on x: midpoint 1.25.
+  EXPECT_NEAR(x.point.x, 1.25f, 1e-6f);
+  EXPECT_EQ(x.point.y, 2.0f);
+  EXPECT_EQ(x.point.z, 3.0f);
+  ASSERT_EQ(q.summary.size(), 1u);
+  EXPECT_EQ(q.summary[0].region_a, kLeftHand);
+  EXPECT_EQ(q.summary[0].region_b, kRightHand);
+  EXPECT_EQ(q.summary[0].count, 1u);
+}
+
+TEST(SphereCollider, NormalPointsFromTheLowerIdToTheHigher) {
+  const SphereLayout l = two({{0.0f, 1.0f, 0.0f}, 0.5f}, {{0.0f, 0.4f, 0.0f}, 0.2f});
+  SphereCollider c = make_collider(l);
+  const Contact x = run(c, l.spheres).contacts.at(0);
+  EXPECT_EQ(x.normal, glm::vec3(0, -1, 0));
+  EXPECT_NEAR(x.depth, 0.1f, 1e-6f);
+  EXPECT_NEAR(x.point.y, 0.55f, 1e-6f);  // overlap segment [0.5, 0.6]
+}
+
+TEST(SphereCollider, CoincidentCentresUseTheFallbackNormal) {
+  const SphereLayout l = two({{0.5f, 0.5f, 0.5f}, 0.2f}, {{0.5f, 0.5f, 0.5f}, 0.1f});
+  SphereCollider c = make_collider(l);
+  const Contact x = run(c, l.spheres).contacts.at(0);
+  EXPECT_EQ(x.normal, kFallbackNormal);
+  EXPECT_FLOAT_EQ(x.depth, 0.3f);
+  // Overlap segment [0.5 - 0.1, 0.5 + 0.2] along the fallback normal.
+  EXPECT_NEAR(x.point.x, 0.55f, 1e-6f);
+}
+
+TEST(SphereCollider, TouchingExactlyIsAContactOfDepthZero) {
+  const SphereLayout touching = two({{0, 0, 0}, 1.0f}, {{2, 0, 0}, 1.0f});
+  SphereCollider c = make_collider(touching);
+  const Query q = run(c, touching.spheres);
+  ASSERT_EQ(q.contacts.size(), 1u);
+  EXPECT_EQ(q.contacts[0].depth, 0.0f);
+  EXPECT_EQ(q.contacts[0].point, glm::vec3(1, 0, 0));
+  const SphereLayout apart = two({{0, 0, 0}, 1.0f}, {{2.01f, 0, 0}, 1.0f});
+  EXPECT_TRUE(run(c, apart.spheres).contacts.empty());
+  const Query m = run(c, apart.spheres, {.margin = 0.02f});  // a gap within the margin counts
+  ASSERT_EQ(m.contacts.size(), 1u);
+  EXPECT_NEAR(m.contacts[0].depth, -0.01f, 1e-6f);
+}
+
+TEST(SphereCollider, FilteredPairsAreNotReported) {
+  SphereLayout l = two({{0, 0, 0}, 1.0f}, {{0.5f, 0, 0}, 1.0f});
+  l.regions = {kLeftUpperArm, kLeftForearm};
+  SphereCollider c = make_collider(l);
+  EXPECT_EQ(c.contact_bound(), 0u);
+  EXPECT_TRUE(run(c, l.spheres).contacts.empty());
+  const RegionPair include[] = {{kLeftUpperArm, kLeftForearm}};
+  SphereCollider ci = make_collider(l, BroadPhase::kSweep, humanoid_filter({.include = include}));
+  EXPECT_EQ(run(ci, l.spheres).contacts.size(), 1u);
+}
+
+TEST(SphereCollider, BoundsCountFilteredPairs) {
+  const SphereLayout l = body_layout(28, 1);  // two spheres per humanoid region
+  SphereCollider c = make_collider(l);
+  EXPECT_EQ(c.region_pair_bound(), 78u);
+  EXPECT_EQ(c.contact_bound(), 78u * 4u);
+}
+
+TEST(SphereCollider, RejectsBadInput) {
+  const SphereLayout l = two({{0, 0, 0}, 1.0f}, {{0.5f, 0, 0}, 1.0f});
+  SphereCollider c = make_collider(l);
+  std::vector<Contact> out(4);
+  std::vector<Sphere> s = l.spheres;
+  EXPECT_FALSE(c.collide_self(std::span(s).first(1), {}, out, {}).ok());
+  s[1].center.y = std::numeric_limits<float>::quiet_NaN();
+  auto r = c.collide_self(s, {}, out, {});
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("spheres[1]"), std::string::npos) << r.error().message;
+  s = l.spheres;
+  s[0].radius = -1.0f;
+  EXPECT_FALSE(c.collide_self(s, {}, out, {}).ok());
+  EXPECT_FALSE(c.collide_self(l.spheres, {.margin = -0.1f}, out, {}).ok());
+  const uint32_t bad_region[] = {0, 14}, joints[] = {0, 0}, one_joint[] = {0};
+  EXPECT_FALSE(SphereCollider::create(bad_region, joints, humanoid_filter()).ok());
+  EXPECT_FALSE(SphereCollider::create(l.regions, one_joint, humanoid_filter()).ok());
+}
+
+TEST(SphereCollider, EmptyAndSingleSetsHaveNoContacts) {
+  for (uint32_t n : {0u, 1u}) {
+    const SphereLayout l = random_layout(n, Spread::kUniform, 11);
+    SphereCollider c = make_collider(l);
+    const Query q = run(c, l.spheres);
+    EXPECT_TRUE(q.contacts.empty());
+    EXPECT_TRUE(q.summary.empty());
+    EXPECT_FALSE(q.counts.truncated());
+  }
+}
+
+// Character vs world.
+
+std::vector<Contact> world(SphereCollider& c, std::span<const Sphere> spheres, std::span<const Sphere> ws,
+                           std::span<const Capsule> wc, ContactQuery q = {}) {
+  std::vector<Contact> out(c.world_contact_bound(ws.size(), wc.size()));
+  auto n = c.collide_world(spheres, ws, wc, q, out);
+  EXPECT_TRUE(n.ok()) << n.error().message;
+  out.resize(n.value().contacts);
+  return out;
+}
+
+TEST(SphereColliderWorld, SphereObstacleHasClosedFormContact) {
+  const SphereLayout l = two({{0, 0, 0}, 0.1f}, {{1, 0, 0}, 0.3f});
+  SphereCollider c = make_collider(l);
+  const Sphere ws[] = {{{1, 0.5f, 0}, 0.3f}};
+  const auto out = world(c, l.spheres, ws, {});
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].a, 1u);
+  EXPECT_EQ(out[0].b, 0u);
+  EXPECT_EQ(out[0].kind, ContactKind::kWorldSphere);
+  EXPECT_EQ(out[0].region_a, kRightHand);
+  EXPECT_EQ(out[0].joint_a, 42u);
+  EXPECT_EQ(out[0].region_b, kNoId);
+  EXPECT_EQ(out[0].joint_b, kNoId);
+  EXPECT_NEAR(out[0].depth, 0.1f, 1e-6f);
+  EXPECT_EQ(out[0].normal, glm::vec3(0, 1, 0));
+  EXPECT_NEAR(out[0].point.y, 0.25f, 1e-6f);  // overlap [0.2, 0.3]
+}
+
+TEST(SphereColliderWorld, CapsuleSideAndCapHaveClosedFormContacts) {
+  // Capsule along y from 0 to 2, radius 0.5; one sphere beside it, one beyond its top cap.
+  const SphereLayout l = two({{1.0f, 1.0f, 0.0f}, 0.6f}, {{0.0f, 3.0f, 0.0f}, 0.6f});
+  SphereCollider c = make_collider(l);
+  const Capsule wc[] = {{{0, 0, 0}, {0, 2, 0}, 0.5f}};
+  const auto out = world(c, l.spheres, {}, wc);
+  ASSERT_EQ(out.size(), 2u);
+  EXPECT_EQ(out[0].kind, ContactKind::kWorldCapsule);
+  EXPECT_NEAR(out[0].depth, 0.1f, 1e-6f);
+  EXPECT_EQ(out[0].normal, glm::vec3(-1, 0, 0));
+  EXPECT_NEAR(out[0].point.x, 0.45f, 1e-6f);  // overlap [0.4, 0.5]
+  EXPECT_EQ(out[0].point.y, 1.0f);
+  EXPECT_EQ(out[1].a, 1u);
+  EXPECT_NEAR(out[1].depth, 0.1f, 1e-6f);
+  EXPECT_EQ(out[1].normal, glm::vec3(0, -1, 0));
+  EXPECT_NEAR(out[1].point.y, 2.45f, 1e-6f);
+  // A degenerate capsule is a sphere; a sphere centred on the axis uses the fallback normal.
+  const Capsule point[] = {{{1, 1.5f, 0}, {1, 1.5f, 0}, 0.2f}}, through[] = {{{1, 0, 0}, {1, 2, 0}, 0.1f}};
+  const auto p = world(c, l.spheres, {}, point);
+  ASSERT_EQ(p.size(), 1u);
+  EXPECT_NEAR(p[0].depth, 0.3f, 1e-6f);
+  const auto t = world(c, l.spheres, {}, through);
+  ASSERT_EQ(t.size(), 1u);
+  EXPECT_EQ(t[0].normal, kFallbackNormal);
+}
+
+TEST(SphereColliderWorld, MatchesBruteForceInOrder) {
+  const SphereLayout l = body_layout(150, 12);
+  SphereCollider c = make_collider(l);
+  Random rng(13);
+  const auto u = [&rng](float lo, float hi) { return lo + (hi - lo) * float(rng.uniform()); };
+  std::vector<Sphere> ws;
+  std::vector<Capsule> wc;
+  for (int i = 0; i < 10; ++i) ws.push_back({{u(-1, 1), u(-0.5f, 2.5f), u(-0.5f, 0.5f)}, u(0, 0.2f)});
+  for (int i = 0; i < 10; ++i)
+    wc.push_back({{u(-1, 1), u(-0.5f, 2.5f), u(-0.5f, 0.5f)}, {u(-1, 1), u(-0.5f, 2.5f), u(-0.5f, 0.5f)}, u(0, 0.1f)});
+  ws.push_back({{50, 50, 50}, 1.0f});  // culled
+  const auto out = world(c, l.spheres, ws, wc);
+  std::vector<std::tuple<uint32_t, ContactKind, uint32_t>> expected;
+  for (uint32_t a = 0; a < l.spheres.size(); ++a) {
+    const Sphere& s = l.spheres[a];
+    for (uint32_t k = 0; k < ws.size(); ++k)
+      if (glm::distance(s.center, ws[k].center) <= s.radius + ws[k].radius) expected.push_back({a, ContactKind::kWorldSphere, k});
+    for (uint32_t k = 0; k < wc.size(); ++k)
+      if (glm::distance(s.center, closest_on_segment(wc[k].p0, wc[k].p1, s.center)) <= s.radius + wc[k].radius)
+        expected.push_back({a, ContactKind::kWorldCapsule, k});
+  }
+  ASSERT_GT(expected.size(), 5u);
+  ASSERT_EQ(out.size(), expected.size());
+  for (size_t i = 0; i < out.size(); ++i) EXPECT_EQ(std::make_tuple(out[i].a, out[i].kind, out[i].b), expected[i]);
+  std::vector<Contact> any(1);
+  EXPECT_EQ(c.collide_world(l.spheres, ws, wc, {.mode = ContactMode::kAny}, any).value().contacts_found, 1u);
+  EXPECT_FALSE(c.collide_world(l.spheres, ws, wc, {.mode = ContactMode::kDeepestPerRegionPair}, any).ok());
+  wc[3].radius = -1.0f;
+  EXPECT_FALSE(c.collide_world(l.spheres, ws, wc, {}, any).ok());
+}
+
+}  // namespace
+}  // namespace spherig
