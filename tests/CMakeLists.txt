@@ -32,6 +32,10 @@ if(SPHERIG_TESTS)
       lib/collision_filter_test.cpp
       lib/sphere_collider_test.cpp
     LIBS spherig_core)
+  # Replaces the global operator new to count allocations: kept out of lib_tests.
+  spherig_test(collision_alloc_tests
+    SOURCES lib/sphere_collider_alloc_test.cpp
+    LIBS spherig_core)
   spherig_test(skinning_tests
     SOURCES
       skinning/regions_test.cpp
