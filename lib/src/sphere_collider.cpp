@@ -1,5 +1,5 @@
-// Sphere collision queries (DESIGN.md §2): sort and sweep after Cohen et al., I-COLLIDE
-// (I3D 1995), on the axis of largest centre variance; exact sphere–sphere narrow phase.
+// Sphere collision queries (DESIGN.md §2): region boxes refitted per frame as the top level of
+// a two-level box hierarchy (van den Bergen, JGT 1997); exact sphere–sphere narrow phase.
 #include "spherig/sphere_collider.h"
 
 #include <algorithm>
@@ -75,7 +75,7 @@ Status check_query(std::span<const Sphere> spheres, size_t expected, const Conta
   return check_spheres(spheres, "spheres");
 }
 
-// Interval slack so that rounding in the interval bounds never culls a pair the exact test
+// Box slack so that rounding in the box bounds never culls a pair the exact test
 // (d² <= (r_a + r_b + margin)²) accepts; the exact test decides.
 float slack(float c, float r, float margin) { return 1e-5f * (std::fabs(c) + r + margin); }
 
@@ -114,36 +114,18 @@ Result<SphereCollider> SphereCollider::create(std::span<const uint32_t> sphere_r
   }
   c.contact_bound_ = uint32_t(bound);  // <= n(n-1)/2 < 2^31 for n <= kMaxColliderSpheres
   c.filter_ = std::move(filter);
-  c.keys_.resize(n);
-  for (uint32_t i = 0; i < n; ++i) c.keys_[i] = {0.0f, i};
-  c.items_.resize(n);
+  c.region_offsets_.assign(regions + 1, 0);
+  for (uint32_t r = 0; r < regions; ++r) c.region_offsets_[r + 1] = c.region_offsets_[r] + uint32_t(per_region[r]);
+  c.members_.resize(n);
+  std::vector<uint32_t> fill(c.region_offsets_.begin(), c.region_offsets_.end() - 1);
+  for (uint32_t i = 0; i < n; ++i) c.members_[fill[c.regions_[i]]++] = i;
+  c.box_items_.resize(n);
+  c.boxes_.resize(regions);
+  c.side_a_.resize(n);
+  c.side_b_.resize(n);
   c.pairs_.assign(c.pair_regions_.size(), PairState{0, 0.0f, 0, 0});
   c.touched_.reserve(c.pair_regions_.size());
   return c;
-}
-
-void SphereCollider::sort_keys(std::span<const Sphere> spheres, int axis, float margin) {
-  const auto less = [](const SortKey& x, const SortKey& y) { return x.min < y.min || (x.min == y.min && x.id < y.id); };
-  for (SortKey& k : keys_) {
-    const Sphere& s = spheres[k.id];
-    k.min = s.center[axis] - s.radius - slack(s.center[axis], s.radius, margin);
-  }
-  // Insertion sort from last frame's order: near-linear when spheres moved little; past a
-  // budget of moves (a new axis, a jump) fall back to a full sort. (min, id) is a strict total
-  // order, so the result does not depend on which sort ran.
-  size_t budget = axis == last_axis_ ? 4 * keys_.size() : 0;
-  bool full_sort = axis != last_axis_;
-  for (size_t i = 1; i < keys_.size() && !full_sort; ++i) {
-    const SortKey key = keys_[i];
-    size_t j = i;
-    for (; j > 0 && less(key, keys_[j - 1]); --j) keys_[j] = keys_[j - 1];
-    keys_[j] = key;
-    const size_t moves = i - j;
-    if (moves > budget) full_sort = true;
-    else budget -= moves;
-  }
-  if (full_sort) std::sort(keys_.begin(), keys_.end(), less);
-  last_axis_ = axis;
 }
 
 Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spheres, const ContactQuery& query,
@@ -187,37 +169,50 @@ Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spher
     if (query.mode == ContactMode::kAny) stop = true;
   };
 
-  if (broad_phase_ == BroadPhase::kAllPairs) {
+  const auto overlap = [](const glm::vec3& alo, const glm::vec3& ahi, const glm::vec3& blo, const glm::vec3& bhi) {
+    return alo.x <= bhi.x && blo.x <= ahi.x && alo.y <= bhi.y && blo.y <= ahi.y && alo.z <= bhi.z && blo.z <= ahi.z;
+  };
+  if (broad_phase_ == BroadPhase::kRegionBoxes) {
+    for (uint32_t r = 0; r < regions; ++r) {
+      Box& box = boxes_[r];
+      box = {glm::vec3(FLT_MAX), glm::vec3(-FLT_MAX)};
+      for (uint32_t k = region_offsets_[r]; k < region_offsets_[r + 1]; ++k) {
+        const uint32_t id = members_[k];
+        const Sphere& s = spheres[id];
+        const float h = s.radius + 0.5f * margin +
+                        slack(std::max({std::fabs(s.center.x), std::fabs(s.center.y), std::fabs(s.center.z)}), s.radius, margin);
+        BoxItem& item = box_items_[k];
+        item = {s.center - h, s.center + h, s.center, s.radius, id};
+        box.lo = glm::min(box.lo, item.lo);
+        box.hi = glm::max(box.hi, item.hi);
+      }
+    }
+    for (uint32_t slot = 0; slot < pair_regions_.size() && !stop; ++slot) {
+      const uint32_t ra = pair_regions_[slot].a, rb = pair_regions_[slot].b;
+      const Box &ba = boxes_[ra], &bb = boxes_[rb];
+      if (!overlap(ba.lo, ba.hi, bb.lo, bb.hi)) continue;
+      // Only spheres reaching into the other region's box can touch one of its spheres.
+      uint32_t na = 0, nb = 0;
+      for (uint32_t k = region_offsets_[ra]; k < region_offsets_[ra + 1]; ++k)
+        if (overlap(box_items_[k].lo, box_items_[k].hi, bb.lo, bb.hi)) side_a_[na++] = k;
+      if (na == 0) continue;
+      for (uint32_t k = region_offsets_[rb]; k < region_offsets_[rb + 1]; ++k)
+        if (overlap(box_items_[k].lo, box_items_[k].hi, ba.lo, ba.hi)) side_b_[nb++] = k;
+      for (uint32_t i = 0; i < na && !stop; ++i) {
+        const BoxItem& p = box_items_[side_a_[i]];
+        for (uint32_t j = 0; j < nb && !stop; ++j) {
+          const BoxItem& q = box_items_[side_b_[j]];
+          if (touch(p.center, p.radius, q.center, q.radius)) record(p.id, q.id, slot);
+        }
+      }
+    }
+  } else if (broad_phase_ == BroadPhase::kAllPairs) {
     for (uint32_t i = 0; i < n && !stop; ++i) {
       const uint32_t* row = &pair_slot_[size_t(regions_[i]) * regions];
       for (uint32_t j = i + 1; j < n && !stop; ++j)
         if (const uint32_t slot = row[regions_[j]];
             slot != kNoId && touch(spheres[i].center, spheres[i].radius, spheres[j].center, spheres[j].radius))
           record(i, j, slot);
-    }
-  } else if (n > 1) {
-    glm::vec3 sum{0.0f}, sum2{0.0f};
-    for (const Sphere& s : spheres) {
-      sum += s.center;
-      sum2 += s.center * s.center;
-    }
-    const glm::vec3 var = sum2 - sum * sum / float(n);  // n × variance; only the largest matters
-    const int axis = var.x >= var.y && var.x >= var.z ? 0 : (var.y >= var.z ? 1 : 2);
-    sort_keys(spheres, axis, margin);
-    for (uint32_t k = 0; k < n; ++k) {
-      const uint32_t id = keys_[k].id;
-      const Sphere& s = spheres[id];
-      const float c = s.center[axis];
-      items_[k] = {keys_[k].min, c + s.radius + margin + slack(c, s.radius, margin), s.center, s.radius, id, regions_[id]};
-    }
-    for (uint32_t k = 0; k < n && !stop; ++k) {
-      const SweepItem& p = items_[k];
-      const uint32_t* row = &pair_slot_[size_t(p.region) * regions];
-      for (uint32_t m = k + 1; m < n && items_[m].min <= p.max && !stop; ++m) {
-        const SweepItem& q = items_[m];
-        const uint32_t slot = row[q.region];
-        if (slot != kNoId && touch(p.center, p.radius, q.center, q.radius)) record(p.id, q.id, slot);
-      }
     }
   }
 

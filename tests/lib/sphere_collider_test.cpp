@@ -19,7 +19,7 @@ CollisionFilter humanoid_filter(const CollisionFilterSettings& s = {}) {
   return CollisionFilter::create(kHumanoidParents, s).value();
 }
 
-SphereCollider make_collider(const SphereLayout& l, BroadPhase bp = BroadPhase::kSweep,
+SphereCollider make_collider(const SphereLayout& l, BroadPhase bp = BroadPhase::kRegionBoxes,
                              const CollisionFilter& f = humanoid_filter()) {
   auto c = SphereCollider::create(l.regions, l.joints, f, bp);
   EXPECT_TRUE(c.ok()) << c.error().message;
@@ -95,26 +95,28 @@ SphereLayout random_layout(uint32_t n, Spread spread, uint64_t seed) {
   return l;
 }
 
-TEST(SphereCollider, SweepFindsExactlyTheBruteForcePairs) {
+TEST(SphereCollider, BroadPhaseFindsExactlyTheBruteForcePairs) {
   const CollisionFilter f = humanoid_filter();
   for (uint32_t n : {0u, 1u, 2u, 50u, 500u})
     for (Spread spread : {Spread::kUniform, Spread::kBody, Spread::kClustered, Spread::kCoincident, Spread::kLine,
                           Spread::kWildRadii})
       for (float margin : {0.0f, 0.01f}) {
         const SphereLayout l = random_layout(n, spread, 100 * n + uint64_t(spread));
-        SphereCollider sweep = make_collider(l, BroadPhase::kSweep), all = make_collider(l, BroadPhase::kAllPairs);
-        const Query s = run(sweep, l.spheres, {.margin = margin}), a = run(all, l.spheres, {.margin = margin});
+        SphereCollider boxes = make_collider(l, BroadPhase::kRegionBoxes), all = make_collider(l, BroadPhase::kAllPairs);
+        const Query s = run(boxes, l.spheres, {.margin = margin}), a = run(all, l.spheres, {.margin = margin});
         const auto expected = brute_force(l, f, margin);
-        const std::string what = "n " + std::to_string(n) + " spread " + std::to_string(int(spread));
+        const std::string what = "n " + std::to_string(n) + " spread " + std::to_string(int(spread)) + " margin " +
+                                 std::to_string(margin);
         ASSERT_EQ(s.contacts.size(), expected.size()) << what;
+        ASSERT_EQ(a.contacts.size(), expected.size()) << what;
         ASSERT_EQ(s.counts.contacts_found, expected.size()) << what;
         ASSERT_FALSE(s.counts.truncated()) << what;
-        for (size_t i = 0; i < expected.size(); ++i) {  // both sorted by (a, b)
+        for (size_t i = 0; i < expected.size(); ++i) {  // all sorted by (a, b)
           ASSERT_EQ(std::make_pair(s.contacts[i].a, s.contacts[i].b), expected[i]) << what;
           ASSERT_TRUE(same_bits(s.contacts[i], a.contacts[i])) << what;
         }
         if (spread == Spread::kCoincident && n == 500) {
-          EXPECT_EQ(expected.size(), sweep.contact_bound());  // every allowed pair
+          EXPECT_EQ(expected.size(), boxes.contact_bound());  // every allowed pair
         }
       }
 }
@@ -218,7 +220,7 @@ TEST(SphereCollider, ShortSpansKeepTheFirstContactsAndCountAll) {
 }
 
 TEST(SphereCollider, ResultsDoNotDependOnPreviousFrames) {
-  // The sweep warm-starts its sort from the last frame; a fresh collider must agree bit for bit.
+  // A collider reused over frames must agree bit for bit with a fresh one (no state leaks).
   SphereLayout l = body_layout(200, 9);
   SphereCollider warm = make_collider(l);
   Random rng(10);
@@ -303,7 +305,7 @@ TEST(SphereCollider, FilteredPairsAreNotReported) {
   EXPECT_EQ(c.contact_bound(), 0u);
   EXPECT_TRUE(run(c, l.spheres).contacts.empty());
   const RegionPair include[] = {{kLeftUpperArm, kLeftForearm}};
-  SphereCollider ci = make_collider(l, BroadPhase::kSweep, humanoid_filter({.include = include}));
+  SphereCollider ci = make_collider(l, BroadPhase::kRegionBoxes, humanoid_filter({.include = include}));
   EXPECT_EQ(run(ci, l.spheres).contacts.size(), 1u);
 }
 

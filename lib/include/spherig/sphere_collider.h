@@ -2,10 +2,12 @@
 // other (broad phase + exact sphere–sphere narrow phase, filtered by region pair) and against
 // external spheres and capsules. Sized once for the character; per frame, a query writes into
 // caller-owned spans and allocates nothing.
-// Broad phase: sort and sweep (Cohen, Lin, Manocha, Ponamgi, "I-COLLIDE: an interactive and
-// exact collision detection system for large-scale environments", I3D 1995: sorted intervals,
-// insertion sort exploiting frame coherence) on one axis, the one of largest variance of the
-// centres, chosen per frame.
+// Broad phase: a two-level box hierarchy refitted per frame (van den Bergen, "Efficient
+// collision detection of complex deformable models using AABB trees", JGT 1997), whose top
+// level is the regions, the unit the filter works on. Sort and sweep on the axis of largest
+// centre variance (I-COLLIDE, Cohen et al., I3D 1995) was measured 11x slower at 200 spheres
+// and 36x at 1000 in collision_benchmark before it was removed: on any axis a body
+// projects most regions onto one interval (T-pose: torso, head, legs on x; both arms on y).
 #pragma once
 
 #include <cstdint>
@@ -19,8 +21,10 @@
 
 namespace spherig {
 
-// Candidate pair generation for self queries. kAllPairs tests every pair: the reference.
-enum class BroadPhase : uint8_t { kSweep, kAllPairs };
+// Candidate pair generation for self queries. kRegionBoxes: per-frame box of each region; for
+// each tested region pair whose boxes overlap, the spheres of each side that overlap the other
+// side's box are tested pairwise. kAllPairs tests every pair: the reference.
+enum class BroadPhase : uint8_t { kRegionBoxes, kAllPairs };
 
 // What a query writes to its contact span.
 enum class ContactMode : uint8_t {
@@ -59,7 +63,7 @@ class SphereCollider {
   // Fails on size mismatch, a region out of range, or more than kMaxColliderSpheres spheres.
   static Result<SphereCollider> create(std::span<const uint32_t> sphere_regions,
                                        std::span<const uint32_t> sphere_joints, CollisionFilter filter,
-                                       BroadPhase broad_phase = BroadPhase::kSweep);
+                                       BroadPhase broad_phase = BroadPhase::kRegionBoxes);
 
   uint32_t sphere_count() const { return uint32_t(regions_.size()); }
   const CollisionFilter& filter() const { return filter_; }
@@ -91,15 +95,13 @@ class SphereCollider {
   }
 
  private:
-  struct SortKey {
-    float min;
+  struct BoxItem {  // one sphere in region order, with its box widened by margin / 2 and slack
+    glm::vec3 lo, hi, center;
+    float radius;
     uint32_t id;
   };
-  struct SweepItem {  // one sphere in sweep order
-    float min, max;
-    glm::vec3 center;
-    float radius;
-    uint32_t id, region;
+  struct Box {
+    glm::vec3 lo, hi;
   };
   struct PairState {
     uint32_t count;
@@ -107,18 +109,17 @@ class SphereCollider {
     uint32_t a, b;
   };
 
-  void sort_keys(std::span<const Sphere> spheres, int axis, float margin);
-
   CollisionFilter filter_;
-  BroadPhase broad_phase_ = BroadPhase::kSweep;
+  BroadPhase broad_phase_ = BroadPhase::kRegionBoxes;
   std::vector<uint32_t> regions_, joints_;
   std::vector<uint32_t> pair_slot_;     // region × region -> summary slot, kNoId if not tested
   std::vector<RegionPair> pair_regions_;  // per slot, in (a, b) order
   uint32_t contact_bound_ = 0;
   // Per-query scratch, sized at create.
-  std::vector<SortKey> keys_;  // previous frame's order warm-starts the next sort
-  int last_axis_ = -1;
-  std::vector<SweepItem> items_;
+  std::vector<uint32_t> members_, region_offsets_;  // sphere ids by region (CSR)
+  std::vector<BoxItem> box_items_;                   // per frame, in members_ order
+  std::vector<Box> boxes_;                           // per region, per frame
+  std::vector<uint32_t> side_a_, side_b_;            // box_items_ indices of a region pair's candidates
   std::vector<PairState> pairs_;
   std::vector<uint32_t> touched_;  // slots with contacts this query
 };
