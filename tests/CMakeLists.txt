@@ -36,6 +36,12 @@ if(SPHERIG_TESTS)
       lib/level_selection_test.cpp
       lib/body_fit_test.cpp
       lib/sphere_trim_test.cpp
+      lib/collision_filter_test.cpp
+      lib/sphere_collider_test.cpp
+    LIBS spherig_core)
+  # Replaces the global operator new to count allocations: kept out of lib_tests.
+  spherig_test(collision_alloc_tests
+    SOURCES lib/sphere_collider_alloc_test.cpp
     LIBS spherig_core)
   spherig_test(skinning_tests
     SOURCES

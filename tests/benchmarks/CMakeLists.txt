@@ -9,3 +9,8 @@ target_link_libraries(ray_caster_benchmark PRIVATE spherig_core benchmark::bench
 add_executable(skinning_benchmark skinning_benchmark.cpp)
 target_link_libraries(skinning_benchmark PRIVATE spherig_skinning spherig_core benchmark::benchmark)
 target_compile_definitions(skinning_benchmark PRIVATE SPHERIG_SHARED_DATA_DIR="${SPHERIG_SHARED_DATA_DIR}")
+
+# Self-collision query: region-box broad phase vs all pairs.
+add_executable(collision_benchmark collision_benchmark.cpp)
+target_include_directories(collision_benchmark PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(collision_benchmark PRIVATE spherig_core benchmark::benchmark)

@@ -1,0 +1,127 @@
+// Sphere collision queries (DESIGN.md §2, self-collision): a character's spheres against each
+// other (broad phase + exact sphere–sphere narrow phase, filtered by region pair) and against
+// external spheres and capsules. Sized once for the character; per frame, a query writes into
+// caller-owned spans and allocates nothing.
+// Broad phase: a two-level box hierarchy refitted per frame (van den Bergen, "Efficient
+// collision detection of complex deformable models using AABB trees", JGT 1997), whose top
+// level is the regions, the unit the filter works on. Sort and sweep on the axis of largest
+// centre variance (I-COLLIDE, Cohen et al., I3D 1995) was measured 11x slower at 200 spheres
+// and 36x at 1000 in collision_benchmark before it was removed: on any axis a body
+// projects most regions onto one interval (T-pose: torso, head, legs on x; both arms on y).
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "spherig/collision_filter.h"
+#include "spherig/contact.h"
+#include "spherig/result.h"
+#include "spherig/sphere.h"
+
+namespace spherig {
+
+// Candidate pair generation for self queries. kRegionBoxes: per-frame box of each region; for
+// each tested region pair whose boxes overlap, the spheres of each side that overlap the other
+// side's box are tested pairwise. kAllPairs tests every pair: the reference.
+enum class BroadPhase : uint8_t { kRegionBoxes, kAllPairs };
+
+// What a query writes to its contact span.
+enum class ContactMode : uint8_t {
+  kAll,                   // every contact, ordered by (a, kind, b)
+  kAny,                   // stops at the first contact found (which one: deterministic,
+                          // unspecified); writes it if there is room; no summary
+  kDeepestPerRegionPair,  // self only: one contact per region pair, the deepest (ties: smallest
+                          // (a, b)), in (region_a, region_b) order of the pair, not of the contact
+};
+
+struct ContactQuery {
+  ContactMode mode = ContactMode::kAll;
+  float margin = 0.0f;  // >= 0, model units: pairs with a gap <= margin count (depth >= -margin)
+};
+
+// How much a query found and wrote.
+struct ContactCounts {
+  uint32_t contacts = 0;            // written to the contact span
+  uint32_t contacts_found = 0;      // that exist (kDeepestPerRegionPair: region pairs in contact)
+  uint32_t region_pairs = 0;        // written to the summary span
+  uint32_t region_pairs_found = 0;  // region pairs in contact
+  // True when a span was too short and entries were dropped.
+  bool truncated() const { return contacts < contacts_found || region_pairs < region_pairs_found; }
+};
+
+// Largest sphere count a collider accepts (keeps every count within uint32).
+inline constexpr uint32_t kMaxColliderSpheres = 65536;
+
+// Queries on one character's spheres. Not thread-safe: a query uses the collider's scratch.
+class SphereCollider {
+ public:
+  SphereCollider() = default;
+
+  // Sized for sphere_regions.size() spheres. sphere_regions[i] < filter.region_count() and
+  // sphere_joints[i] (any caller joint id, copied into contacts) are per sphere and fixed.
+  // Fails on size mismatch, a region out of range, or more than kMaxColliderSpheres spheres.
+  static Result<SphereCollider> create(std::span<const uint32_t> sphere_regions,
+                                       std::span<const uint32_t> sphere_joints, CollisionFilter filter,
+                                       BroadPhase broad_phase = BroadPhase::kRegionBoxes);
+
+  uint32_t sphere_count() const { return uint32_t(regions_.size()); }
+  const CollisionFilter& filter() const { return filter_; }
+  // Most contacts a self query can find: sphere pairs whose regions the filter allows.
+  uint32_t contact_bound() const { return contact_bound_; }
+  // Most region pairs a self query can report: allowed pairs with spheres on both sides.
+  uint32_t region_pair_bound() const { return uint32_t(pair_regions_.size()); }
+
+  // Self contacts of this frame's spheres (sphere_count() entries, same order as at create).
+  // Writes contacts (size contact_bound() for all of them; a shorter span keeps the smallest
+  // (a, b)) and the per-region-pair summary (size region_pair_bound(); a shorter span keeps the
+  // first pairs) in (region_a, region_b) order; the summary always counts every contact.
+  // Fails on a wrong sphere count, a non-finite centre, a negative or non-finite radius, or a
+  // negative or non-finite margin.
+  Result<ContactCounts> collide_self(std::span<const Sphere> spheres, const ContactQuery& query,
+                                     std::span<Contact> contacts, std::span<RegionPairContact> summary);
+
+  // Contacts of this frame's spheres with external spheres and capsules (b = index in its own
+  // span, kind says which; region_b = joint_b = kNoId), all N × M pairs tested after a bounding
+  // box cull. kAll order: (a, kind, b); a short span keeps the first. Size the span with
+  // world_contact_bound(). Fails as collide_self, on a bad external shape, or on
+  // kDeepestPerRegionPair.
+  Result<ContactCounts> collide_world(std::span<const Sphere> spheres, std::span<const Sphere> world_spheres,
+                                      std::span<const Capsule> world_capsules, const ContactQuery& query,
+                                      std::span<Contact> contacts) const;
+  // Most contacts collide_world can find.
+  size_t world_contact_bound(size_t world_spheres, size_t world_capsules) const {
+    return regions_.size() * (world_spheres + world_capsules);
+  }
+
+ private:
+  struct BoxItem {  // one sphere in region order, with its box widened by margin / 2 and slack
+    glm::vec3 lo, hi, center;
+    float radius;
+    uint32_t id;
+  };
+  struct Box {
+    glm::vec3 lo, hi;
+  };
+  struct PairState {
+    uint32_t count;
+    float max_depth;
+    uint32_t a, b;
+  };
+
+  CollisionFilter filter_;
+  BroadPhase broad_phase_ = BroadPhase::kRegionBoxes;
+  std::vector<uint32_t> regions_, joints_;
+  std::vector<uint32_t> pair_slot_;     // region × region -> summary slot, kNoId if not tested
+  std::vector<RegionPair> pair_regions_;  // per slot, in (a, b) order
+  uint32_t contact_bound_ = 0;
+  // Per-query scratch, sized at create.
+  std::vector<uint32_t> members_, region_offsets_;  // sphere ids by region (CSR)
+  std::vector<BoxItem> box_items_;                   // per frame, in members_ order
+  std::vector<Box> boxes_;                           // per region, per frame
+  std::vector<uint32_t> side_a_, side_b_;            // box_items_ indices of a region pair's candidates
+  std::vector<PairState> pairs_;
+  std::vector<uint32_t> touched_;  // slots with contacts this query
+};
+
+}  // namespace spherig
