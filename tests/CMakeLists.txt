@@ -29,6 +29,7 @@ if(SPHERIG_TESTS)
       lib/sphere_fit_test.cpp
       lib/level_selection_test.cpp
       lib/body_fit_test.cpp
+      lib/sphere_binding_test.cpp
     LIBS spherig_core)
   spherig_test(skinning_tests
     SOURCES

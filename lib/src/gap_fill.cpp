@@ -67,7 +67,7 @@ double sample_coverage(std::span<const glm::vec3> points, std::span<const Fitted
   return double(covered) / double(points.size());
 }
 
-Result<GapFillStats> close_gaps(const TriangleMesh& mesh, const RayCaster& caster, const MeshQuery& query,
+Result<GapFillStats> close_gaps(const TriangleMesh& /*mesh*/, const RayCaster& caster, const MeshQuery& query,
                                 const CoverageSamples& samples, const GapFillOptions& options, SphereSet& set) {
   const size_t n = samples.points.size();
   std::vector<float> gap(n, std::numeric_limits<float>::infinity());

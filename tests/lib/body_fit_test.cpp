@@ -181,7 +181,9 @@ TEST(BodyFit, RaysOnlySeeTheirRegion) {
   for (size_t s = 1; s < f.set.spheres.size(); ++s) {
     const FittedSphere &a = f.set.spheres[s - 1], &b = f.set.spheres[s];
     EXPECT_LE(a.region, b.region);
-    if (a.region == b.region && b.level != kGapLevel) EXPECT_LT(a.level, b.level);
+    if (a.region == b.region && b.level != kGapLevel) {
+      EXPECT_LT(a.level, b.level);
+    }
   }
 }
 

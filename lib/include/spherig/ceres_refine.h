@@ -1,0 +1,64 @@
+// Nonlinear refinement of refitted spheres (DESIGN.md §2 "Ceres refinement"): from the
+// closed-form sphere, per sphere a small least-squares problem over (centre, radius) with
+//   tightness   f_i = r - |c - s_i|                  (METRICS.md seed error, one per point)
+//   containment w_c * max(0, |c - s_i| - r)         (one-sided, one per point)
+//   smoothness  w_s * ((c, r) - previous frame's sphere)
+// solved by ceres::TinySolver (Levenberg-Marquardt, analytic Jacobian, 4 parameters), one solver
+// per sphere kept across frames. Chosen over one ceres::Problem per sphere and one global
+// Problem by tests/benchmarks/refit_benchmark.cpp (figures in the commit / issue 5 note).
+// After the solve the radius is grown to contain every point exactly; if that growth exceeds
+// the containment bound (1e-4 D) the penalty failed and the closed-form sphere stands.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+
+#include "spherig/result.h"
+#include "spherig/sphere.h"
+#include "spherig/sphere_binding.h"
+
+namespace spherig {
+
+struct RefineOptions {
+  uint32_t max_iterations = 10;      // Levenberg-Marquardt iterations per sphere; 0 = no refinement
+  double time_cap_ms = 0.0;          // per frame; spheres not started by then keep the closed
+                                     // form. 0 = no cap (only then is the result deterministic)
+  float diagonal = 1.0f;             // D, the rest-pose bounding-box diagonal (model units), > 0
+  double containment_bound = 1e-4;   // allowed penetration of a point before repair, share of D
+  double containment_weight = 1e3;   // w_c (dimensionless)
+  double smoothness = 0.0;           // w_s (dimensionless); used only when a previous frame is given
+};
+
+enum class RefineStatus : uint8_t {
+  kConverged,       // the solver met a tolerance
+  kCapped,          // hit max_iterations; its (improved) result is used
+  kClosedFormKept,  // not refined: iterations 0, time cap hit, gap sphere, penalty too weak
+                    // or a non-finite result
+};
+
+// Reusable per-binding solvers (allocate once, outside the frame loop). Not thread-safe.
+class SphereRefiner {
+ public:
+  explicit SphereRefiner(const SphereBinding& binding);
+  ~SphereRefiner();
+  SphereRefiner(SphereRefiner&&) noexcept;
+  SphereRefiner& operator=(SphereRefiner&&) noexcept;
+
+  // Refines every sphere of `binding` (the one given to the constructor). `points` are the
+  // frame's defining points (RefitState::points after refit_spheres), `closed` its closed-form
+  // spheres, `previous` last frame's output (empty: no smoothness term, e.g. frame 0). Writes
+  // `out` and `status` (sphere_count() each; `out` may alias `closed`). Gap spheres (kTangent)
+  // are copied: their radius is bounded by the surface, not by their points.
+  // Every point i ends inside out[k] (exactly, or within slack_i for copied gap spheres).
+  // Errors: wrong span sizes, diagonal <= 0, a binding of another size.
+  Status refine(const SphereBinding& binding, std::span<const glm::vec3> points,
+                std::span<const Sphere> closed, std::span<const Sphere> previous,
+                const RefineOptions& options, std::span<Sphere> out, std::span<RefineStatus> status);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace spherig

@@ -1,0 +1,89 @@
+// SphereBinding: the runtime form of a fitted sphere set (DESIGN.md §2 "Binding"). Each sphere
+// is tied to the mesh vertices under its defining points, (triangle, barycentric) pairs, and
+// keeps its rest-pose relation to them, so that the per-frame refit (sphere_refit.h) touches only
+// these flat arrays and reproduces the rest sphere at the bind pose.
+//
+// Refit rule of one sphere with points s_i (rebuilt from the skinned vertices):
+//   centre c = float(rule(s) + centre_offset), where rule is its CentreRule;
+//   radius r = round_up(max_i(|c - s_i| - slack_i) + margin).
+// So every point is inside (or, for a gap sphere's covered samples, within the overhang it had
+// at rest), at every frame, whatever the deformation.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <glm/vec3.hpp>
+
+#include "spherig/mesh.h"
+#include "spherig/result.h"
+#include "spherig/sphere.h"
+#include "spherig/sphere_set.h"
+
+namespace spherig {
+
+// How a sphere's centre follows its points.
+enum class CentreRule : uint8_t {
+  kMean = 0,     // M1: the mean of the points
+  kMinBall = 1,  // M2: the centre of their minimum ball (Welzl, warm-started per frame)
+  kAffine = 2,   // M1-A: a fixed affine combination sum_i w_i s_i (sum w_i = 1) that gives the
+                 // adjusted rest centre; replaces per-frame adjust_m1 (see sphere_refit.h)
+  kTangent = 3,  // gap spheres: depth along the inward unit normal of the first point's
+                 // triangle below the first point (the touched sample), i.e. the medial ball
+                 // stays tangent where it was grown; its other points only bound the radius
+};
+
+// Flat arrays (SoA). Spheres keep the SphereSet's order; their points are consecutive.
+struct SphereBinding {
+  // Per unique vertex: mesh vertex id, strictly ascending. The refit's input is the skinned
+  // position of vertices[j] at index j.
+  std::vector<uint32_t> vertices;
+
+  // Per defining point, in sphere order.
+  std::vector<glm::uvec3> point_slots;      // the triangle's corners as indices into `vertices`
+  std::vector<glm::vec3> point_weights;     // barycentric weights (1 - u - v, u, v)
+  std::vector<float> point_centre_weights;  // affine weight in the centre (kAffine), else 0
+  std::vector<float> point_slack;           // allowed distance outside: a gap sphere's rest
+                                            // overhang of a covered sample; 0 otherwise
+
+  // Per sphere.
+  std::vector<uint32_t> sphere_offsets;  // sphere k owns points [offsets[k], offsets[k+1])
+  std::vector<CentreRule> rules;
+  std::vector<glm::vec3> centre_offsets;  // bind-space remainder added to the rule's centre
+                                          // (rounding, or the part of an M1-A centre outside
+                                          // the points' affine hull)
+  std::vector<float> depths;              // kTangent: centre depth; 0 otherwise
+  std::vector<float> margins;             // >= 0, added to the farthest-point radius
+  std::vector<Sphere> rest;               // the rest spheres (rigid baseline, checks)
+
+  uint32_t max_points = 0;  // most points of one sphere (scratch size of the refit)
+
+  uint32_t sphere_count() const { return uint32_t(rules.size()); }
+  uint32_t point_count() const { return uint32_t(point_slots.size()); }
+  // Points [first, first + count) of sphere k.
+  uint32_t first_point(uint32_t k) const { return sphere_offsets[k]; }
+  uint32_t point_count(uint32_t k) const { return sphere_offsets[k + 1] - sphere_offsets[k]; }
+};
+
+// Builds the binding of `set` on `bind_mesh` (the mesh the set was fitted to, bind pose).
+// Level spheres get the rule of their method, gap spheres (level kGapLevel) kTangent; their
+// slacks are the rest overhangs of their covered samples. The offsets and margin are chosen so
+// that refit_spheres at the bind pose gives `set`'s spheres (bit-exact unless a rebuilt point
+// lies outside its rest sphere by rounding: then the radius grows to contain it).
+// Errors (naming the sphere / contact): a sphere without points, a contact triangle or vertex
+// out of range, non-finite data, a gap sphere whose touched triangle has zero area.
+Result<SphereBinding> bind_spheres(const TriangleMesh& bind_mesh, const SphereSet& set);
+
+// Checks array sizes and ranges (what deserialize_binding and refit_spheres rely on).
+Status validate_binding(const SphereBinding& binding);
+
+// Compact binary form: "SPHB", format version, counts, the arrays in declaration order,
+// little-endian, then an FNV-1a 64 checksum of everything before it.
+inline constexpr uint32_t kBindingFormatVersion = 1;
+std::vector<uint8_t> serialize_binding(const SphereBinding& binding);
+// Reads serialize_binding's output; rejects a wrong magic, version, size (truncated or
+// trailing bytes), checksum or an invalid binding, with a message saying which.
+Result<SphereBinding> deserialize_binding(std::span<const uint8_t> bytes);
+
+}  // namespace spherig

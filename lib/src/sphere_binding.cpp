@@ -1,0 +1,342 @@
+// Binding a fitted sphere set to its mesh (DESIGN.md §2 "Binding"): the vertices under the
+// defining points, the points' barycentrics, and each sphere's rest relation (centre rule,
+// offset, slacks, margin) chosen so that the refit at the bind pose gives the rest sphere.
+#include "spherig/sphere_binding.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <string>
+
+#include <Eigen/Eigenvalues>
+#include <glm/geometric.hpp>
+
+#include "refit_kernel.h"
+#include "spherig/sphere_refit.h"
+
+namespace spherig {
+namespace {
+
+using glm::dvec3;
+
+// Eigenvalues below this share of the largest count as zero when solving for affine weights
+// (coplanar ring points): the centre's component off their affine hull goes to the offset.
+constexpr double kAffineEigenFloor = 1e-9;
+// Float nudges tried per coordinate to make the bind-pose refit bit-exact.
+constexpr int kNudges = 8;
+
+bool finite(const glm::vec3& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z); }
+
+std::string sphere_name(size_t k) { return "spheres[" + std::to_string(k) + "]"; }
+
+// Minimum-norm affine weights w (sum 1) with sum w_i s_i as close as possible to `target`.
+void affine_weights(std::span<const glm::vec3> points, const dvec3& target, std::span<float> w) {
+  const size_t n = points.size();
+  dvec3 mean(0.0);
+  for (const glm::vec3& p : points) mean += dvec3(p);
+  mean /= double(n);
+  Eigen::Matrix3d s = Eigen::Matrix3d::Zero();
+  for (const glm::vec3& p : points) {
+    const Eigen::Vector3d d(p.x - mean.x, p.y - mean.y, p.z - mean.z);
+    s += d * d.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(s);
+  const Eigen::Vector3d goal(target.x - mean.x, target.y - mean.y, target.z - mean.z);
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();
+  const double top = eig.eigenvalues().maxCoeff();
+  for (int j = 0; j < 3; ++j) {
+    const double lambda = eig.eigenvalues()[j];
+    if (lambda > kAffineEigenFloor * top && lambda > 0.0)
+      a += eig.eigenvectors().col(j) * (eig.eigenvectors().col(j).dot(goal) / lambda);
+  }
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector3d d(points[i].x - mean.x, points[i].y - mean.y, points[i].z - mean.z);
+    w[i] = float(1.0 / double(n) + d.dot(a));
+  }
+}
+
+// --- little-endian byte stream ---
+
+class Writer {
+ public:
+  void u8(uint8_t v) { bytes.push_back(v); }
+  void u32(uint32_t v) {
+    for (int i = 0; i < 4; ++i) bytes.push_back(uint8_t(v >> (8 * i)));
+  }
+  void u64(uint64_t v) {
+    for (int i = 0; i < 8; ++i) bytes.push_back(uint8_t(v >> (8 * i)));
+  }
+  void f32(float v) { u32(std::bit_cast<uint32_t>(v)); }
+  void vec3(const glm::vec3& v) { f32(v.x), f32(v.y), f32(v.z); }
+  std::vector<uint8_t> bytes;
+};
+
+class Reader {
+ public:
+  explicit Reader(std::span<const uint8_t> b) : bytes_(b) {}
+  uint8_t u8() { return bytes_[at_++]; }
+  uint32_t u32() {
+    uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) v |= uint32_t(bytes_[at_++]) << (8 * i);
+    return v;
+  }
+  uint64_t u64() {
+    uint64_t v = 0;
+    for (int i = 0; i < 8; ++i) v |= uint64_t(bytes_[at_++]) << (8 * i);
+    return v;
+  }
+  float f32() { return std::bit_cast<float>(u32()); }
+  glm::vec3 vec3() {
+    const float x = f32(), y = f32();
+    return {x, y, f32()};
+  }
+  size_t at() const { return at_; }
+
+ private:
+  std::span<const uint8_t> bytes_;
+  size_t at_ = 0;
+};
+
+constexpr uint8_t kMagic[4] = {'S', 'P', 'H', 'B'};
+constexpr size_t kHeaderBytes = 4 + 4 * 5;  // magic, version, vertices, points, spheres, max_points
+constexpr size_t kPointBytes = 12 + 12 + 4 + 4;
+constexpr size_t kSphereBytes = 4 + 1 + 12 + 4 + 4 + 16;  // offset, rule, offset, depth, margin, rest
+
+uint64_t fnv1a(std::span<const uint8_t> b) {
+  uint64_t h = 0xCBF29CE484222325ull;
+  for (uint8_t c : b) h = (h ^ c) * 0x100000001B3ull;
+  return h;
+}
+
+}  // namespace
+
+Result<SphereBinding> bind_spheres(const TriangleMesh& bind_mesh, const SphereSet& set) {
+  const auto& tris = bind_mesh.triangles;
+  const auto& pos = bind_mesh.positions;
+  SphereBinding b;
+  for (size_t k = 0; k < set.spheres.size(); ++k) {
+    const FittedSphere& fs = set.spheres[k];
+    if (fs.contact_count == 0) return Error{"bind: " + sphere_name(k) + " has no defining points"};
+    if (size_t(fs.first_contact) + fs.contact_count > set.contacts.size())
+      return Error{"bind: " + sphere_name(k) + ": contacts out of range"};
+    if (!finite(fs.sphere.center) || !std::isfinite(fs.sphere.radius) || fs.sphere.radius < 0.0f)
+      return Error{"bind: " + sphere_name(k) + ": non-finite or negative sphere"};
+    for (const SurfaceSample& s : set.contacts_of(k)) {
+      if (s.triangle >= tris.size())
+        return Error{"bind: " + sphere_name(k) + ": contact triangle " + std::to_string(s.triangle) +
+                     " >= " + std::to_string(tris.size())};
+      const glm::uvec3 t = tris[s.triangle];
+      for (int j = 0; j < 3; ++j) {
+        if (t[j] >= pos.size())
+          return Error{"bind: triangles[" + std::to_string(s.triangle) + "]: vertex " + std::to_string(t[j]) +
+                       " >= " + std::to_string(pos.size())};
+        if (!finite(pos[t[j]])) return Error{"bind: positions[" + std::to_string(t[j]) + "] is not finite"};
+        b.vertices.push_back(t[j]);
+      }
+      if (!std::isfinite(s.barycentric.x) || !std::isfinite(s.barycentric.y))
+        return Error{"bind: " + sphere_name(k) + ": non-finite barycentric"};
+    }
+  }
+  std::sort(b.vertices.begin(), b.vertices.end());
+  b.vertices.erase(std::unique(b.vertices.begin(), b.vertices.end()), b.vertices.end());
+  auto slot = [&](uint32_t v) {
+    return uint32_t(std::lower_bound(b.vertices.begin(), b.vertices.end(), v) - b.vertices.begin());
+  };
+
+  const size_t spheres = set.spheres.size();
+  b.sphere_offsets.reserve(spheres + 1);
+  b.sphere_offsets.push_back(0);
+  for (size_t k = 0; k < spheres; ++k) {
+    const FittedSphere& fs = set.spheres[k];
+    for (const SurfaceSample& s : set.contacts_of(k)) {
+      const glm::uvec3 t = tris[s.triangle];
+      const float u = s.barycentric.x, v = s.barycentric.y;
+      b.point_slots.push_back({slot(t.x), slot(t.y), slot(t.z)});
+      b.point_weights.push_back({1.0f - u - v, u, v});
+    }
+    b.sphere_offsets.push_back(uint32_t(b.point_slots.size()));
+    b.max_points = std::max(b.max_points, fs.contact_count);
+    b.rules.push_back(fs.level == kGapLevel       ? CentreRule::kTangent
+                      : fs.method == FitMethod::kM2 ? CentreRule::kMinBall
+                      : fs.method == FitMethod::kM1A ? CentreRule::kAffine
+                                                     : CentreRule::kMean);
+    b.depths.push_back(fs.level == kGapLevel ? fs.sphere.radius : 0.0f);
+    b.rest.push_back(fs.sphere);
+  }
+  b.point_centre_weights.assign(b.point_count(), 0.0f);
+  b.point_slack.assign(b.point_count(), 0.0f);
+  b.centre_offsets.assign(spheres, glm::vec3(0.0f));
+  b.margins.assign(spheres, 0.0f);
+
+  // The rest relation, from the bind-pose points.
+  std::vector<glm::vec3> skinned(b.vertices.size());
+  for (size_t j = 0; j < b.vertices.size(); ++j) skinned[j] = pos[b.vertices[j]];
+  RefitBuffers buffers(b);
+  evaluate_points(b, skinned, buffers.points);
+  for (uint32_t k = 0; k < spheres; ++k) {
+    const Sphere& rest = b.rest[k];
+    const uint32_t first = b.first_point(k), count = b.point_count(k);
+    const auto points = std::span<const glm::vec3>(buffers.points).subspan(first, count);
+    if (b.rules[k] == CentreRule::kAffine)
+      affine_weights(points, dvec3(rest.center), std::span(b.point_centre_weights).subspan(first, count));
+    if (b.rules[k] == CentreRule::kTangent) {
+      const glm::uvec3 t = b.point_slots[first];
+      const glm::vec3 n = glm::cross(skinned[t.y] - skinned[t.x], skinned[t.z] - skinned[t.x]);
+      if (!(glm::length(n) > 0.0f))
+        return Error{"bind: " + sphere_name(k) + ": gap sphere's touched triangle " +
+                     std::to_string(set.contacts[set.spheres[k].first_contact].triangle) + " has zero area"};
+    }
+    dvec3 rule;
+    RefitSupport support;
+    if (!detail::rule_centre(b, k, skinned, points, buffers.scratch, support, rule))
+      return Error{"bind: " + sphere_name(k) + ": non-finite points"};
+    const dvec3 offset = dvec3(rest.center) - rule;
+    b.centre_offsets[k] = glm::vec3(offset);
+    // Nudge each offset coordinate by ulps until the rounded centre is the rest centre.
+    for (int axis = 0; axis < 3; ++axis) {
+      for (int step = 0; step < kNudges; ++step) {
+        const float got = detail::offset_centre(b, k, rule)[axis], want = rest.center[axis];
+        if (got == want) break;
+        float& o = b.centre_offsets[k][axis];
+        o = std::nextafter(o, got < want ? std::numeric_limits<float>::infinity()
+                                         : -std::numeric_limits<float>::infinity());
+      }
+    }
+    const glm::vec3 centre = detail::offset_centre(b, k, rule);
+    if (b.rules[k] == CentreRule::kTangent) {
+      // Covered samples may lie up to epsilon outside the medial ball: keep that overhang.
+      for (uint32_t i = 0; i < count; ++i) {
+        const double over = glm::distance(dvec3(centre), dvec3(points[i])) - double(rest.radius);
+        float s = float(std::max(0.0, over));
+        if (double(s) < over) s = std::nextafter(s, std::numeric_limits<float>::infinity());
+        b.point_slack[first + i] = s;
+      }
+    }
+    const double far = detail::farthest(b, k, centre, points);
+    float& m = b.margins[k];
+    m = float(std::max(0.0, double(rest.radius) - far));
+    for (int step = 0; step < kNudges; ++step) {
+      const float got = detail::offset_radius(b, k, far);
+      if (got == rest.radius) break;
+      if (got > rest.radius && m == 0.0f) break;  // a point outside the rest sphere: contain it
+      m = std::max(0.0f, std::nextafter(m, got < rest.radius ? std::numeric_limits<float>::infinity() : 0.0f));
+    }
+    if (!finite(b.centre_offsets[k]) || !std::isfinite(m))
+      return Error{"bind: " + sphere_name(k) + ": non-finite rest relation"};
+  }
+  return b;
+}
+
+Status validate_binding(const SphereBinding& b) {
+  const size_t spheres = b.rules.size(), points = b.point_slots.size(), vertices = b.vertices.size();
+  if (b.point_weights.size() != points || b.point_centre_weights.size() != points || b.point_slack.size() != points)
+    return Error{"binding: per-point arrays differ in size"};
+  if (b.sphere_offsets.size() != spheres + 1 || b.centre_offsets.size() != spheres || b.depths.size() != spheres ||
+      b.margins.size() != spheres || b.rest.size() != spheres)
+    return Error{"binding: per-sphere arrays differ in size"};
+  for (size_t j = 1; j < vertices; ++j)
+    if (b.vertices[j] <= b.vertices[j - 1]) return Error{"binding: vertices[" + std::to_string(j) + "] not ascending"};
+  if (b.sphere_offsets[0] != 0 || b.sphere_offsets[spheres] != points)
+    return Error{"binding: sphere_offsets do not span the points"};
+  uint32_t most = 0;
+  for (size_t k = 0; k < spheres; ++k) {
+    if (b.sphere_offsets[k + 1] <= b.sphere_offsets[k])
+      return Error{"binding: " + sphere_name(k) + " has no points or offsets descend"};
+    most = std::max(most, b.sphere_offsets[k + 1] - b.sphere_offsets[k]);
+    if (uint8_t(b.rules[k]) > uint8_t(CentreRule::kTangent))
+      return Error{"binding: " + sphere_name(k) + ": unknown centre rule " + std::to_string(int(b.rules[k]))};
+    if (!finite(b.centre_offsets[k]) || !std::isfinite(b.depths[k]) || !(b.margins[k] >= 0.0f) ||
+        !std::isfinite(b.margins[k]) || !finite(b.rest[k].center) || !(b.rest[k].radius >= 0.0f) ||
+        !std::isfinite(b.rest[k].radius))
+      return Error{"binding: " + sphere_name(k) + ": non-finite or negative value"};
+  }
+  if (most != b.max_points) return Error{"binding: max_points " + std::to_string(b.max_points) + " != " + std::to_string(most)};
+  for (size_t i = 0; i < points; ++i) {
+    const glm::uvec3 s = b.point_slots[i];
+    if (s.x >= vertices || s.y >= vertices || s.z >= vertices)
+      return Error{"binding: points[" + std::to_string(i) + "]: vertex slot out of range"};
+    if (!finite(b.point_weights[i]) || !std::isfinite(b.point_centre_weights[i]) || !(b.point_slack[i] >= 0.0f) ||
+        !std::isfinite(b.point_slack[i]))
+      return Error{"binding: points[" + std::to_string(i) + "]: non-finite or negative value"};
+  }
+  return {};
+}
+
+std::vector<uint8_t> serialize_binding(const SphereBinding& b) {
+  Writer w;
+  const size_t vertices = b.vertices.size(), points = b.point_slots.size(), spheres = b.rules.size();
+  w.bytes.reserve(kHeaderBytes + 4 * vertices + kPointBytes * points + kSphereBytes * spheres + 4 + 8);
+  for (uint8_t c : kMagic) w.u8(c);
+  w.u32(kBindingFormatVersion);
+  w.u32(uint32_t(vertices));
+  w.u32(uint32_t(points));
+  w.u32(uint32_t(spheres));
+  w.u32(b.max_points);
+  for (uint32_t v : b.vertices) w.u32(v);
+  for (const glm::uvec3& s : b.point_slots) w.u32(s.x), w.u32(s.y), w.u32(s.z);
+  for (const glm::vec3& v : b.point_weights) w.vec3(v);
+  for (float v : b.point_centre_weights) w.f32(v);
+  for (float v : b.point_slack) w.f32(v);
+  for (uint32_t v : b.sphere_offsets) w.u32(v);
+  for (CentreRule r : b.rules) w.u8(uint8_t(r));
+  for (const glm::vec3& v : b.centre_offsets) w.vec3(v);
+  for (float v : b.depths) w.f32(v);
+  for (float v : b.margins) w.f32(v);
+  for (const Sphere& s : b.rest) w.vec3(s.center), w.f32(s.radius);
+  w.u64(fnv1a(w.bytes));
+  return std::move(w.bytes);
+}
+
+Result<SphereBinding> deserialize_binding(std::span<const uint8_t> bytes) {
+  if (bytes.size() < kHeaderBytes) return Error{"binding blob: " + std::to_string(bytes.size()) + " bytes, shorter than its header"};
+  if (std::memcmp(bytes.data(), kMagic, 4) != 0) return Error{"binding blob: bad magic (not an SPHB blob)"};
+  Reader r(bytes.subspan(4));
+  const uint32_t version = r.u32();
+  if (version != kBindingFormatVersion)
+    return Error{"binding blob: format version " + std::to_string(version) + ", this build reads " +
+                 std::to_string(kBindingFormatVersion)};
+  const uint64_t vertices = r.u32(), points = r.u32(), spheres = r.u32();
+  SphereBinding b;
+  b.max_points = r.u32();
+  // The sphere_offsets array has spheres + 1 entries (4 bytes) beyond kSphereBytes per sphere.
+  const uint64_t expected = kHeaderBytes + 4 * vertices + kPointBytes * points + kSphereBytes * spheres + 4 + 8;
+  if (bytes.size() != expected)
+    return Error{"binding blob: " + std::to_string(bytes.size()) + " bytes, the header's counts need " +
+                 std::to_string(expected) + (bytes.size() < expected ? " (truncated)" : " (trailing bytes)")};
+  Reader tail(bytes.subspan(expected - 8));
+  if (tail.u64() != fnv1a(bytes.first(expected - 8))) return Error{"binding blob: checksum mismatch (corrupt data)"};
+  b.vertices.resize(vertices);
+  for (auto& v : b.vertices) v = r.u32();
+  b.point_slots.resize(points);
+  for (auto& s : b.point_slots) {
+    const uint32_t x = r.u32(), y = r.u32();
+    s = {x, y, r.u32()};
+  }
+  b.point_weights.resize(points);
+  for (auto& v : b.point_weights) v = r.vec3();
+  b.point_centre_weights.resize(points);
+  for (auto& v : b.point_centre_weights) v = r.f32();
+  b.point_slack.resize(points);
+  for (auto& v : b.point_slack) v = r.f32();
+  b.sphere_offsets.resize(spheres + 1);
+  for (auto& v : b.sphere_offsets) v = r.u32();
+  b.rules.resize(spheres);
+  for (auto& v : b.rules) v = CentreRule(r.u8());
+  b.centre_offsets.resize(spheres);
+  for (auto& v : b.centre_offsets) v = r.vec3();
+  b.depths.resize(spheres);
+  for (auto& v : b.depths) v = r.f32();
+  b.margins.resize(spheres);
+  for (auto& v : b.margins) v = r.f32();
+  b.rest.resize(spheres);
+  for (auto& s : b.rest) {
+    s.center = r.vec3();
+    s.radius = r.f32();
+  }
+  if (Status ok = validate_binding(b); !ok) return Error{"binding blob: " + ok.message()};
+  return b;
+}
+
+}  // namespace spherig

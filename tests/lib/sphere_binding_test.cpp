@@ -1,0 +1,145 @@
+#include "spherig/sphere_binding.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <set>
+
+#include <gtest/gtest.h>
+
+#include "lib/refit_fixture.h"
+#include "spherig/sphere_refit.h"
+
+namespace spherig {
+namespace {
+
+std::vector<Sphere> refit_at_bind(const SphereBinding& b, const TriangleMesh& mesh) {
+  RefitBuffers buffers(b);
+  std::vector<Sphere> out(b.sphere_count());
+  const auto skinned = test::gather(b, mesh.positions);
+  EXPECT_TRUE(refit_spheres(b, skinned, buffers.state(), out).ok());
+  return out;
+}
+
+TEST(SphereBinding, BindPoseRefitReproducesTheRestSpheresBitExact) {
+  const auto ch = test::bound_character(40, 20, 11);
+  auto b = bind_spheres(ch.mesh, ch.set);
+  ASSERT_TRUE(b.ok()) << b.error().message;
+  const auto out = refit_at_bind(b.value(), ch.mesh);
+  uint32_t exact = 0;
+  for (size_t k = 0; k < out.size(); ++k) {
+    const Sphere& rest = ch.set.spheres[k].sphere;
+    const float scale = std::max(rest.radius, glm::length(rest.center));
+    EXPECT_LE(glm::distance(out[k].center, rest.center), 1e-6f * scale) << k;
+    EXPECT_LE(std::abs(out[k].radius - rest.radius), 1e-6f * scale) << k;
+    exact += out[k].center == rest.center && out[k].radius == rest.radius;
+  }
+  // The fixture fits its rest spheres on the rebuilt points, so none lies outside by rounding.
+  EXPECT_EQ(exact, out.size()) << exact << " of " << out.size() << " bit-exact";
+}
+
+TEST(SphereBinding, RulesFollowTheMethodsAndGapSpheresAreTangent) {
+  const auto ch = test::bound_character(8, 12, 5);
+  auto b = bind_spheres(ch.mesh, ch.set).value();
+  const CentreRule want[4] = {CentreRule::kMean, CentreRule::kMinBall, CentreRule::kAffine, CentreRule::kTangent};
+  for (uint32_t k = 0; k < b.sphere_count(); ++k) {
+    EXPECT_EQ(b.rules[k], want[k % 4]) << k;
+    EXPECT_GE(b.margins[k], 0.0f);
+    if (b.rules[k] == CentreRule::kTangent) {
+      EXPECT_EQ(b.depths[k], ch.set.spheres[k].sphere.radius);
+    } else {
+      for (uint32_t i = b.first_point(k); i < b.first_point(k) + b.point_count(k); ++i) EXPECT_EQ(b.point_slack[i], 0.0f);
+    }
+    if (b.rules[k] == CentreRule::kAffine) {
+      double sum = 0.0;
+      for (uint32_t i = b.first_point(k); i < b.first_point(k) + b.point_count(k); ++i) sum += b.point_centre_weights[i];
+      EXPECT_NEAR(sum, 1.0, 1e-5);
+      // The M1-A centre is in the ring's plane: the affine combination carries it, not the offset.
+      EXPECT_LT(glm::length(b.centre_offsets[k]), 1e-5f);
+    }
+  }
+}
+
+TEST(SphereBinding, VerticesAreTheSortedUnionOfTheContactTriangles) {
+  const auto ch = test::bound_character(6, 10, 2);
+  const auto b = bind_spheres(ch.mesh, ch.set).value();
+  std::set<uint32_t> want;
+  for (const SurfaceSample& s : ch.set.contacts)
+    for (int j = 0; j < 3; ++j) want.insert(ch.mesh.triangles[s.triangle][j]);
+  EXPECT_EQ(b.vertices, std::vector<uint32_t>(want.begin(), want.end()));
+  for (uint32_t i = 0; i < b.point_count(); ++i) {
+    const glm::uvec3 t = ch.mesh.triangles[ch.set.contacts[i].triangle];
+    for (int j = 0; j < 3; ++j) EXPECT_EQ(b.vertices[b.point_slots[i][j]], t[j]);
+    EXPECT_EQ(b.point_weights[i].y, ch.set.contacts[i].barycentric.x);
+  }
+  EXPECT_EQ(b.max_points, 10u);
+  EXPECT_TRUE(validate_binding(b).ok());
+}
+
+TEST(SphereBinding, RejectsBadSetsNamingTheSphere) {
+  auto ch = test::bound_character(4, 6, 3);
+  auto bad = ch.set;
+  bad.spheres[2].contact_count = 0;
+  auto r = bind_spheres(ch.mesh, bad);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("spheres[2]"), std::string::npos) << r.error().message;
+  bad = ch.set;
+  bad.contacts[7].triangle = uint32_t(ch.mesh.triangles.size());
+  r = bind_spheres(ch.mesh, bad);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("spheres[1]"), std::string::npos) << r.error().message;
+  auto mesh = ch.mesh;
+  mesh.positions[ch.mesh.triangles[ch.set.contacts[0].triangle].x].x = NAN;
+  EXPECT_FALSE(bind_spheres(mesh, ch.set).ok());
+}
+
+TEST(SphereBinding, BlobRoundTripIsBitExact) {
+  const auto ch = test::bound_character(12, 15, 8);
+  const auto b = bind_spheres(ch.mesh, ch.set).value();
+  const auto bytes = serialize_binding(b);
+  auto back = deserialize_binding(bytes);
+  ASSERT_TRUE(back.ok()) << back.error().message;
+  EXPECT_EQ(serialize_binding(back.value()), bytes);
+  const SphereBinding& c = back.value();
+  EXPECT_EQ(c.vertices, b.vertices);
+  EXPECT_EQ(c.sphere_offsets, b.sphere_offsets);
+  EXPECT_EQ(c.rules, b.rules);
+  EXPECT_EQ(c.max_points, b.max_points);
+  // Bitwise equal floats give bitwise equal refits.
+  const auto x = refit_at_bind(b, ch.mesh), y = refit_at_bind(c, ch.mesh);
+  EXPECT_EQ(0, std::memcmp(x.data(), y.data(), x.size() * sizeof(Sphere)));
+}
+
+TEST(SphereBinding, BlobRejectsEveryTruncationAndCorruption) {
+  const auto ch = test::bound_character(3, 5, 9);
+  const auto bytes = serialize_binding(bind_spheres(ch.mesh, ch.set).value());
+  for (size_t n = 0; n < bytes.size(); ++n)
+    EXPECT_FALSE(deserialize_binding(std::span(bytes).first(n)).ok()) << "length " << n;
+  auto longer = bytes;
+  longer.push_back(0);
+  auto r = deserialize_binding(longer);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("trailing"), std::string::npos) << r.error().message;
+  for (size_t i = 0; i < bytes.size(); ++i) {
+    auto flipped = bytes;
+    flipped[i] ^= 0x10;
+    EXPECT_FALSE(deserialize_binding(flipped).ok()) << "byte " << i;
+  }
+  auto version = bytes;
+  version[4] = 2;
+  r = deserialize_binding(version);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("version 2"), std::string::npos) << r.error().message;
+}
+
+TEST(SphereBinding, ValidateCatchesOutOfRangeSlots) {
+  const auto ch = test::bound_character(3, 5, 9);
+  auto b = bind_spheres(ch.mesh, ch.set).value();
+  b.point_slots[4].y = uint32_t(b.vertices.size());
+  const Status s = validate_binding(b);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("points[4]"), std::string::npos) << s.message();
+}
+
+}  // namespace
+}  // namespace spherig
