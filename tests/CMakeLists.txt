@@ -30,6 +30,8 @@ if(SPHERIG_TESTS)
       lib/level_selection_test.cpp
       lib/body_fit_test.cpp
       lib/sphere_binding_test.cpp
+      lib/sphere_refit_test.cpp
+      lib/allocation_counter.cpp
     LIBS spherig_core)
   spherig_test(skinning_tests
     SOURCES
