@@ -31,6 +31,7 @@ if(SPHERIG_TESTS)
       lib/body_fit_test.cpp
       lib/sphere_binding_test.cpp
       lib/sphere_refit_test.cpp
+      lib/ceres_refine_test.cpp
       lib/allocation_counter.cpp
     LIBS spherig_core)
   spherig_test(skinning_tests

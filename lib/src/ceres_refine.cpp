@@ -19,7 +19,14 @@ namespace {
 
 using glm::dvec3;
 
-// Per-point residuals f_i and w_c max(0, -f_i), then 4 smoothness residuals.
+// The containment band as a share of the containment bound.
+constexpr double kBandShare = 0.5;
+// The first stage's share of the containment weight.
+constexpr double kSoftStart = 0.01;
+
+// Per-point residuals f_i and w_c max(0, tau - f_i), then 4 smoothness residuals. The band
+// tau > 0 makes the points on the closed-form sphere (f = 0, its support) active from the first
+// step, so Gauss-Newton slides along them instead of shrinking r into a rejected step.
 struct SphereCost {
   using Scalar = double;
   enum { NUM_RESIDUALS = Eigen::Dynamic, NUM_PARAMETERS = 4 };
@@ -28,6 +35,7 @@ struct SphereCost {
   dvec3 origin{0.0};     // closed-form centre
   double inv_scale = 1;  // 1 / D
   double wc = 0.0, ws = 0.0;
+  double tau = 0.0;  // containment band, solver units
   double prev[4] = {0, 0, 0, 0};  // previous sphere in solver coordinates
 
   int NumResiduals() const { return int(2 * points.size() + 4); }
@@ -40,8 +48,8 @@ struct SphereCost {
       const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
       const double f = x[3] - dist;
       res[i] = f;
-      const bool outside = f < 0.0;
-      res[n + i] = outside ? -wc * f : 0.0;
+      const bool outside = f < tau;
+      res[n + i] = outside ? wc * (tau - f) : 0.0;
       if (jac) {
         const double inv = dist > 0.0 ? 1.0 / dist : 0.0;
         const double g[3] = {dx * inv, dy * inv, dz * inv};
@@ -117,6 +125,7 @@ Status SphereRefiner::refine(const SphereBinding& binding, std::span<const glm::
     cost.origin = dvec3(start_sphere.center);
     cost.inv_scale = inv_scale;
     cost.wc = options.containment_weight;
+    cost.tau = kBandShare * options.containment_bound;
     if (!previous.empty()) {
       cost.ws = options.smoothness;
       const dvec3 p = (dvec3(previous[k].center) - cost.origin) * inv_scale;
@@ -129,6 +138,10 @@ Status SphereRefiner::refine(const SphereBinding& binding, std::span<const glm::
     solver.options.parameter_tolerance = 1e-9;
     solver.options.function_tolerance = 1e-14;
     Solver::Parameters x(0.0, 0.0, 0.0, double(start_sphere.radius) * inv_scale);
+    // Continuation: a soft penalty first finds the valley fast, the full weight then closes it.
+    cost.wc = options.containment_weight * kSoftStart;
+    solver.Solve(cost, &x);
+    cost.wc = options.containment_weight;
     const auto& summary = solver.Solve(cost, &x);
     if (!x.allFinite()) continue;
 

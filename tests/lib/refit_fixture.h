@@ -72,11 +72,14 @@ inline BoundCharacter bound_character(uint32_t blobs, uint32_t points, uint64_t 
     };
     auto random_sample = [&]() {
       SurfaceSample s;
-      // Skip the pole rows' degenerate triangles (a zero-length edge at the pole).
+      // Skip the pole rows' degenerate triangles (the pole is one point, up to rounding).
+      auto area2 = [&](uint32_t t) {
+        const glm::uvec3 v = ch.mesh.triangles[t];
+        const auto& P = ch.mesh.positions;
+        return glm::length(glm::cross(P[v.y] - P[v.x], P[v.z] - P[v.x]));
+      };
       do s.triangle = first_tri + rng.below(tri_count);
-      while (ch.mesh.positions[ch.mesh.triangles[s.triangle].x] == ch.mesh.positions[ch.mesh.triangles[s.triangle].y] ||
-             ch.mesh.positions[ch.mesh.triangles[s.triangle].y] == ch.mesh.positions[ch.mesh.triangles[s.triangle].z] ||
-             ch.mesh.positions[ch.mesh.triangles[s.triangle].x] == ch.mesh.positions[ch.mesh.triangles[s.triangle].z]);
+      while (area2(s.triangle) < 1e-6f);
       float u = float(rng.uniform()), v = float(rng.uniform());
       if (u + v > 1.0f) u = 1.0f - u, v = 1.0f - v;
       s.barycentric = {u, v};

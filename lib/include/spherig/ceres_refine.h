@@ -21,7 +21,8 @@
 namespace spherig {
 
 struct RefineOptions {
-  uint32_t max_iterations = 10;      // Levenberg-Marquardt iterations per sphere; 0 = no refinement
+  uint32_t max_iterations = 10;      // Levenberg-Marquardt iterations per sphere and stage (a soft
+                                     // penalty stage, then the full weight); 0 = no refinement
   double time_cap_ms = 0.0;          // per frame; spheres not started by then keep the closed
                                      // form. 0 = no cap (only then is the result deterministic)
   float diagonal = 1.0f;             // D, the rest-pose bounding-box diagonal (model units), > 0
