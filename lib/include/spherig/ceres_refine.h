@@ -4,8 +4,9 @@
 //   containment w_c * max(0, |c - s_i| - r)         (one-sided, one per point)
 //   smoothness  w_s * ((c, r) - previous frame's sphere)
 // solved by ceres::TinySolver (Levenberg-Marquardt, analytic Jacobian, 4 parameters), one solver
-// per sphere kept across frames. Chosen over one ceres::Problem per sphere and one global
-// Problem by tests/benchmarks/refit_benchmark.cpp (figures in the commit / issue 5 note).
+// per sphere kept across frames. Chosen over one ceres::Problem per sphere (same residuals,
+// reused across frames) by tests/benchmarks/refit_benchmark.cpp: 50 spheres x 20 points
+// 0.68 ms vs 3.8 ms per frame, 200 x 50 5.0 ms vs 27 ms, same mean f_i (2 cores, shared).
 // After the solve the radius is grown to contain every point exactly; if that growth exceeds
 // the containment bound (1e-4 D) the penalty failed and the closed-form sphere stands.
 #pragma once
