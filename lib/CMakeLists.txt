@@ -17,6 +17,9 @@ add_library(spherig_core
   src/collision_filter.cpp
   src/contact.cpp
   src/sphere_collider.cpp
+  src/sphere_binding.cpp
+  src/sphere_refit.cpp
+  src/ceres_refine.cpp
 )
 target_include_directories(spherig_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(spherig_core

@@ -38,10 +38,11 @@ if(SPHERIG_TESTS)
       lib/sphere_trim_test.cpp
       lib/collision_filter_test.cpp
       lib/sphere_collider_test.cpp
-    LIBS spherig_core)
-  # Replaces the global operator new to count allocations: kept out of lib_tests.
-  spherig_test(collision_alloc_tests
-    SOURCES lib/sphere_collider_alloc_test.cpp
+      lib/sphere_collider_alloc_test.cpp
+      lib/sphere_binding_test.cpp
+      lib/sphere_refit_test.cpp
+      lib/ceres_refine_test.cpp
+      support/allocation_counter.cpp
     LIBS spherig_core)
   spherig_test(skinning_tests
     SOURCES
@@ -49,7 +50,7 @@ if(SPHERIG_TESTS)
       skinning/gltf_loader_test.cpp
       skinning/pose_sampler_test.cpp
       skinning/skinning_test.cpp
-      skinning/allocation_counter.cpp
+      support/allocation_counter.cpp
     LIBS spherig_skinning spherig_core nlohmann_json::nlohmann_json)
   include(reference/threejs.cmake)
 endif()

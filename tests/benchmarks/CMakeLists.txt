@@ -14,3 +14,8 @@ target_compile_definitions(skinning_benchmark PRIVATE SPHERIG_SHARED_DATA_DIR="$
 add_executable(collision_benchmark collision_benchmark.cpp)
 target_include_directories(collision_benchmark PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(collision_benchmark PRIVATE spherig_core benchmark::benchmark)
+
+# Closed-form refit vs Ceres refinement choices, per frame.
+add_executable(refit_benchmark refit_benchmark.cpp)
+target_include_directories(refit_benchmark PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(refit_benchmark PRIVATE spherig_core Ceres::ceres benchmark::benchmark)

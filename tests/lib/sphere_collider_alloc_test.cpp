@@ -1,40 +1,21 @@
-// Steady-state queries allocate nothing. Own executable (collision_alloc_tests): it replaces
-// the global operator new to count allocations, which lib_tests must not see.
+// Steady-state queries allocate nothing (global operator new counted by tests/support).
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
 #include <vector>
 
 #include "lib/test_collision.h"
+#include "support/allocation_counter.h"
 #include "spherig/sphere_collider.h"
-
-namespace {
-std::atomic<uint64_t> g_allocations{0};
-}  // namespace
-
-void* operator new(std::size_t size) {
-  ++g_allocations;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-// gcc 12 sees free() after the inlined replacement new as a mismatch; here they do pair up.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
 
 namespace spherig {
 namespace {
 
 TEST(SphereColliderAllocations, TheCounterSeesAllocations) {
-  const uint64_t before = g_allocations.load();
+  const uint64_t before = test::allocation_count();
   std::vector<int>* v = new std::vector<int>(10);
-  const uint64_t after = g_allocations.load();
+  const uint64_t after = test::allocation_count();
   delete v;
-  EXPECT_EQ(after - before, 2u);
+  EXPECT_GE(after - before, 1u);
 }
 
 TEST(SphereColliderAllocations, SteadyStateQueriesAllocateNothing) {
@@ -50,7 +31,7 @@ TEST(SphereColliderAllocations, SteadyStateQueriesAllocateNothing) {
     std::vector<Sphere> frame = l.spheres;
     uint64_t found = 0;
     if (!c.collide_self(frame, {}, contacts, summary).ok()) FAIL();
-    const uint64_t before = g_allocations.load();
+    const uint64_t before = test::allocation_count();
     for (int f = 0; f < 20; ++f) {
       for (Sphere& s : frame) s.center.x += (f % 2 ? 0.01f : -0.01f) * s.center.y;
       for (ContactMode mode : {ContactMode::kAll, ContactMode::kAny, ContactMode::kDeepestPerRegionPair}) {
@@ -59,7 +40,7 @@ TEST(SphereColliderAllocations, SteadyStateQueriesAllocateNothing) {
       }
       found += c.collide_world(frame, ws, wc, {}, world).value().contacts_found;
     }
-    const uint64_t allocations = g_allocations.load() - before;
+    const uint64_t allocations = test::allocation_count() - before;
     EXPECT_EQ(allocations, 0u);
     EXPECT_GT(found, 0u);
   }

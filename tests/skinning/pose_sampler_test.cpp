@@ -8,7 +8,7 @@
 
 #include <gtest/gtest.h>
 
-#include "skinning/allocation_counter.h"
+#include "support/allocation_counter.h"
 #include "skinning/gltf_builder.h"
 #include "spherig/gltf_loader.h"
 #include "spherig/skinning.h"
@@ -162,17 +162,17 @@ TEST(Allocation, SamplingAndSkinningAllocateNothing) {
   std::vector<glm::vec3> out(c.vertex_count());
   std::vector<uint32_t> subset = {0, c.vertex_count() - 1, 0};
   std::vector<glm::vec3> subset_out(subset.size());
-  const long before = test::allocation_count();
+  const uint64_t before = test::allocation_count();
   for (int frame = 0; frame < 30; ++frame) {
     sample_pose(c, &c.clips[0], float(frame) / 30.0f, TimeWrap::kLoop, pose);
     skin_positions(c, pose.skinning, out);
     skin_positions(c, pose.skinning, subset, subset_out);
   }
-  EXPECT_EQ(test::allocation_count() - before, 0);
+  EXPECT_EQ(test::allocation_count() - before, 0u);
   // The counter works: a vector allocates.
   std::vector<int>* v = new std::vector<int>(3);
   delete v;
-  EXPECT_GE(test::allocation_count() - before, 2);
+  EXPECT_GE(test::allocation_count() - before, 2u);
 }
 
 }  // namespace
