@@ -27,9 +27,10 @@ struct LevelSpheres {
   std::vector<ArcSphere> arcs;
 };
 
-// Traverses one region and keeps its levels by PD; appends its spheres to `set`.
+// Traverses one region and keeps its levels by PD; appends their spheres to `set` and those
+// of the levels passed over to `spares`.
 Status fit_region(const TriangleMesh& mesh, const RayCaster& caster, const RegionFitSpec& spec,
-                  const BodyFitOptions& options, SphereSet& set, RegionFitReport& report) {
+                  const BodyFitOptions& options, SphereSet& set, SphereSet& spares, RegionFitReport& report) {
   const auto triangles = caster.region_triangles(spec.label);
   const float extent = spec.axis.high - spec.axis.low;
   if (triangles.empty() || !(extent > 0.0f)) return {};
@@ -88,8 +89,11 @@ Status fit_region(const TriangleMesh& mesh, const RayCaster& caster, const Regio
   if (!kept_count) return kept_count.error();
   kept.resize(kept_count.value());
   report.kept_levels = kept_count.value();
-  for (uint32_t c : kept) {
+  std::vector<char> is_kept(candidates.size(), 0);
+  for (uint32_t c : kept) is_kept[c] = 1;
+  for (size_t c = 0; c < candidates.size(); ++c) {
     const LevelSpheres& ls = candidates[c];
+    SphereSet& out = is_kept[c] ? set : spares;
     const auto hits = trav.level_hits(ls.level);
     for (const ArcSphere& a : ls.arcs) {
       FittedSphere fs;
@@ -98,12 +102,12 @@ Status fit_region(const TriangleMesh& mesh, const RayCaster& caster, const Regio
       fs.level = int32_t(ls.level);
       fs.arc = a.arc;
       fs.method = options.method;
-      fs.first_contact = uint32_t(set.contacts.size());
+      fs.first_contact = uint32_t(out.contacts.size());
       const ArcRange range = arc_range(n, spec.per_level, a.arc);
       for (uint32_t i = range.first; i < range.first + range.count; ++i)
-        if (hits[i].hit()) set.contacts.push_back({hits[i].triangle, {hits[i].u, hits[i].v}});
-      fs.contact_count = uint32_t(set.contacts.size()) - fs.first_contact;
-      set.spheres.push_back(fs);
+        if (hits[i].hit()) out.contacts.push_back({hits[i].triangle, {hits[i].u, hits[i].v}});
+      fs.contact_count = uint32_t(out.contacts.size()) - fs.first_contact;
+      out.spheres.push_back(fs);
     }
   }
   return {};
@@ -162,11 +166,12 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
   if (!caster) return caster.error();
 
   BodyFit fit;
+  SphereSet spares;  // spheres of the levels that PD selection passed over: gap candidates
   fit.diagonal = bounding_box_diagonal(mesh);
   fit.regions.resize(regions.size());
   for (size_t i = 0; i < regions.size(); ++i) {
     fit.regions[i].label = regions[i].label;
-    if (Status s = fit_region(mesh, caster.value(), regions[i], options, fit.set, fit.regions[i]); !s)
+    if (Status s = fit_region(mesh, caster.value(), regions[i], options, fit.set, spares, fit.regions[i]); !s)
       return Error{"region " + std::to_string(regions[i].label) + ": " + s.message()};
   }
 
@@ -184,6 +189,9 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
     const TrimStats trim = trim_overhang(mesh, query.value(), options.max_overhang * fit.diagonal, fit.set);
     fit.trimmed = trim.trimmed;
     fit.dropped = trim.dropped;
+    // Spares are candidates only: trimmed twice as tight, since a level kept by PD
+    // selection has earned its overhang and a spare has not.
+    if (options.gap_fill) trim_overhang(mesh, query.value(), 0.5f * options.max_overhang * fit.diagonal, spares);
   }
   fit.level_spheres = uint32_t(fit.set.spheres.size());
   fit.removed_for_budget = enforce_budget(samples.value(), epsilon, options.max_spheres, region_budget, fit.set);
@@ -195,7 +203,7 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
     gap.coverage_target = options.coverage_target;
     gap.max_spheres = options.max_spheres;
     gap.region_budget = region_budget;
-    auto stats = close_gaps(caster.value(), query.value(), samples.value(), gap, fit.set);
+    auto stats = close_gaps(caster.value(), query.value(), samples.value(), gap, spares, fit.set);
     if (!stats) return stats.error();
     fit.gap_spheres = stats.value().added;
     fit.sample_coverage_final = stats.value().coverage_after;

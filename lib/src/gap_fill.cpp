@@ -68,7 +68,7 @@ double sample_coverage(std::span<const glm::vec3> points, std::span<const Fitted
 }
 
 Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query, const CoverageSamples& samples,
-                                const GapFillOptions& options, SphereSet& set) {
+                                const GapFillOptions& options, const SphereSet& spares, SphereSet& set) {
   const size_t n = samples.points.size();
   std::vector<float> gap(n, std::numeric_limits<float>::infinity());
   for (size_t i = 0; i < n; ++i)
@@ -85,7 +85,14 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
   size_t covered = size_t(std::count_if(gap.begin(), gap.end(), [&](float g) { return g <= options.epsilon; }));
   auto share = [&] { return n == 0 ? 1.0 : double(covered) / double(n); };
   auto budget_left = [&] { return options.max_spheres == 0 || set.spheres.size() < options.max_spheres; };
-  auto gain_of = [&](const Sphere& s) {
+  // A candidate is a medial ball grown from sample `seed`, or spare sphere seed - n.
+  struct Candidate {
+    Sphere sphere;
+    size_t seed;
+    uint32_t region;
+    uint32_t gain;
+  };
+  auto covers = [&](const Sphere& s) {
     uint32_t g = 0;
     for (size_t i = 0; i < n; ++i)
       if (gap[i] > options.epsilon && gap_of(samples.points[i], s) <= options.epsilon) ++g;
@@ -96,19 +103,21 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
   stats.coverage_before = share();
   std::vector<char> tried(n, 0);  // samples that already seeded a candidate
   const float nudge = std::max(options.epsilon, 1e-6f) * 1e-3f;
+  bool first_round = true;
   while (share() < options.coverage_target && budget_left()) {
-    // Candidates: the medial ball of every k-th uncovered sample not tried before.
+    // Candidates: the spare spheres (first round), and the medial ball of every k-th
+    // uncovered sample not tried before.
+    std::vector<Candidate> candidates;
+    if (first_round)
+      for (size_t k = 0; k < spares.spheres.size(); ++k)
+        candidates.push_back({spares.spheres[k].sphere, n + k, spares.spheres[k].region,
+                              covers(spares.spheres[k].sphere)});
+    first_round = false;
     std::vector<size_t> seeds;
     for (size_t i = 0; i < n; ++i)
       if (gap[i] > options.epsilon && !tried[i] && !region_full(samples.regions[i])) seeds.push_back(i);
-    if (seeds.empty()) break;
-    const size_t stride = (seeds.size() + options.candidates - 1) / options.candidates;
-    struct Candidate {
-      Sphere sphere;
-      size_t seed;
-      uint32_t gain;
-    };
-    std::vector<Candidate> candidates;
+    if (seeds.empty() && candidates.empty()) break;
+    const size_t stride = std::max<size_t>(1, (seeds.size() + options.candidates - 1) / options.candidates);
     for (size_t k = 0; k < seeds.size(); k += stride) {
       const size_t i = seeds[k];
       tried[i] = 1;
@@ -126,7 +135,7 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
         continue;
       }
       const Sphere s{p - nrm * r, r};
-      candidates.push_back({s, i, gain_of(s)});
+      candidates.push_back({s, i, samples.regions[i], covers(s)});
     }
     // Lazy greedy set cover: gains only shrink as spheres are added, so a candidate whose
     // recomputed gain still tops the stale gains of the others is the best one.
@@ -139,37 +148,46 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
       std::pop_heap(candidates.begin(), candidates.end(), better);
       Candidate c = candidates.back();
       candidates.pop_back();
-      if (region_full(samples.regions[c.seed])) continue;
-      c.gain = gain_of(c.sphere);
+      if (region_full(c.region)) continue;
+      c.gain = covers(c.sphere);
       if (c.gain == 0) continue;
       if (!candidates.empty() && better(c, candidates.front())) {
         candidates.push_back(c);
         std::push_heap(candidates.begin(), candidates.end(), better);
         continue;
       }
-      // Defining points: the seed and the covered samples of its region nearest to it. Near
-      // the seed the surface is tangent to the ball, so holding them grows the radius only by
-      // about (spacing)²/2r.
       FittedSphere fs;
-      fs.sphere = c.sphere;
-      fs.region = samples.regions[c.seed];
-      fs.level = kGapLevel;
-      fs.method = FitMethod::kM1;
-      fs.first_contact = uint32_t(set.contacts.size());
-      std::vector<std::pair<float, uint32_t>> near;
-      const glm::vec3 seed_point = samples.points[c.seed];
-      for (size_t i = 0; i < n; ++i)
-        if (i != c.seed && samples.regions[i] == fs.region && gap_of(samples.points[i], c.sphere) <= options.epsilon)
-          near.emplace_back(glm::distance(samples.points[i], seed_point), uint32_t(i));
-      const size_t keep = std::min<size_t>(near.size(), options.max_contacts > 0 ? options.max_contacts - 1 : 0);
-      std::partial_sort(near.begin(), near.begin() + keep, near.end());
-      std::vector<uint32_t> defining{uint32_t(c.seed)};
-      for (size_t k = 0; k < keep; ++k) defining.push_back(near[k].second);
-      for (uint32_t i : defining) {
-        set.contacts.push_back(samples.samples[i]);
-        fs.sphere.radius = std::max(fs.sphere.radius, glm::distance(fs.sphere.center, samples.points[i]));
+      if (c.seed >= n) {
+        // A spare keeps its own level, arc and defining points.
+        const size_t k = c.seed - n;
+        fs = spares.spheres[k];
+        fs.first_contact = uint32_t(set.contacts.size());
+        const auto points = spares.contacts_of(k);
+        set.contacts.insert(set.contacts.end(), points.begin(), points.end());
+      } else {
+        // Defining points: the seed and the covered samples of its region nearest to it. Near
+        // the seed the surface is tangent to the ball, so holding them grows the radius only
+        // by about (spacing)²/2r, and never past ε.
+        fs.sphere = c.sphere;
+        fs.region = c.region;
+        fs.level = kGapLevel;
+        fs.method = FitMethod::kM1;
+        fs.first_contact = uint32_t(set.contacts.size());
+        std::vector<std::pair<float, uint32_t>> near;
+        const glm::vec3 seed_point = samples.points[c.seed];
+        for (size_t i = 0; i < n; ++i)
+          if (i != c.seed && samples.regions[i] == fs.region && gap_of(samples.points[i], c.sphere) <= options.epsilon)
+            near.emplace_back(glm::distance(samples.points[i], seed_point), uint32_t(i));
+        const size_t keep = std::min<size_t>(near.size(), options.max_contacts > 0 ? options.max_contacts - 1 : 0);
+        std::partial_sort(near.begin(), near.begin() + keep, near.end());
+        std::vector<uint32_t> defining{uint32_t(c.seed)};
+        for (size_t k = 0; k < keep; ++k) defining.push_back(near[k].second);
+        for (uint32_t i : defining) {
+          set.contacts.push_back(samples.samples[i]);
+          fs.sphere.radius = std::max(fs.sphere.radius, glm::distance(fs.sphere.center, samples.points[i]));
+        }
+        fs.contact_count = uint32_t(defining.size());
       }
-      fs.contact_count = uint32_t(defining.size());
       set.spheres.push_back(fs);
       if (fs.region >= region_count.size()) region_count.resize(fs.region + 1, 0);
       ++region_count[fs.region];
@@ -181,7 +199,7 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
         if (!was && gap[i] <= options.epsilon) ++covered;
       }
     }
-    if (!accepted && candidates.empty() && seeds.size() <= options.candidates) break;
+    if (!accepted && seeds.size() <= options.candidates) break;
   }
   stats.coverage_after = share();
   return stats;

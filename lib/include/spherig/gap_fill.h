@@ -45,16 +45,17 @@ struct GapFillStats {
   uint32_t unfixable = 0;  // uncovered samples whose inward ray found no opposite wall
 };
 
-// Adds gap spheres to `set` (appended, level kGapLevel, method kM1) by greedy set cover of the
-// uncovered samples. Candidates are the medial balls of uncovered samples p: centre on p's
-// inward normal, the largest radius for which the ball stays inside the surface (bisection on
-// `query` distances, capped by half the chord to the opposite wall found with `caster`),
-// The candidate covering most uncovered samples is added first (lazy
-// greedy); rounds of new candidates follow until the target or the budget is reached. A gap
-// sphere's defining points are p and the covered samples nearest to it (at most
-// max_contacts), all inside it: the radius grows to hold them, by a little.
+// Adds spheres to `set` (appended) by greedy set cover of the uncovered samples. Candidates
+// are the `spares` (e.g. the spheres of disk levels that level selection passed over; added
+// with their own level and defining points) and the medial balls of uncovered samples p
+// (level kGapLevel, method kM1): centre on p's inward normal, the largest radius for which the
+// ball stays inside the surface (bisection on `query` distances, capped by half the chord to
+// the opposite wall found with `caster`). The candidate covering most uncovered samples goes
+// first (lazy greedy); rounds of new candidates follow until the target or the budget is
+// reached. A medial sphere's defining points are p and the covered samples nearest to it (at
+// most max_contacts), all inside it: the radius grows to hold them, by less than epsilon.
 Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query, const CoverageSamples& samples,
-                                const GapFillOptions& options, SphereSet& set);
+                                const GapFillOptions& options, const SphereSet& spares, SphereSet& set);
 
 // Removes spheres until every region is within its budget and the total within max_spheres
 // (0 = unlimited), each time the sphere that alone covers the fewest samples (ties: the
