@@ -50,6 +50,7 @@ if(SPHERIG_TESTS)
       skinning/gltf_loader_test.cpp
       skinning/pose_sampler_test.cpp
       skinning/skinning_test.cpp
+      skinning/character_fit_test.cpp
       support/allocation_counter.cpp
     LIBS spherig_skinning spherig_core nlohmann_json::nlohmann_json)
   include(reference/threejs.cmake)

@@ -71,7 +71,8 @@ Result<CharacterFit> fit_character(const Character& character, const CharacterFi
   if (!body) return body.error();
   out.body = std::move(body).value();
 
-  // Each sphere follows the joint with the most skin weight over its defining points.
+  // Each sphere follows the joint of its region with the most skin weight over its defining
+  // points (its region was chosen by the same weights, summed per region).
   const uint32_t k = character.influences_per_vertex;
   std::vector<float> score(character.skeleton.nodes.size());
   for (size_t s = 0; s < out.body.set.spheres.size(); ++s) {
@@ -85,6 +86,9 @@ Result<CharacterFit> fit_character(const Character& character, const CharacterFi
           score[character.slots[character.joints[at]].node] += bary[corner] * character.weights[at];
         }
     }
+    const uint32_t region = out.body.set.spheres[s].region;
+    for (size_t j = 0; j < score.size(); ++j)
+      if (out.regions.joint_region[j] != region) score[j] = -1.0f;
     out.sphere_joint.push_back(uint32_t(std::max_element(score.begin(), score.end()) - score.begin()));
   }
   return out;
