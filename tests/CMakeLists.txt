@@ -87,6 +87,31 @@ if(SPHERIG_TESTS)
       set_tests_properties(cli_info_broken_${stem} PROPERTIES WILL_FAIL TRUE)
     endforeach()
   endif()
+  # spherig regions / fit on the default character: the JSON follows docs/spheres.schema.json,
+  # the budget holds; absurd parameters and bad files give one clear error line.
+  find_package(Python3 COMPONENTS Interpreter)
+  add_test(NAME cli_regions_humanoid COMMAND spherig regions ${SPHERIG_DATA_DIR}/humanoid.glb)
+  add_test(NAME cli_fit_humanoid
+    COMMAND spherig fit ${SPHERIG_DATA_DIR}/humanoid.glb --max-spheres 64 -o ${CMAKE_BINARY_DIR}/fit_humanoid.json)
+  set_tests_properties(cli_fit_humanoid PROPERTIES FIXTURES_SETUP fit_humanoid)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME cli_fit_humanoid_json
+      COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_spheres_json.py
+              ${CMAKE_BINARY_DIR}/fit_humanoid.json --max-spheres 64)
+    set_tests_properties(cli_fit_humanoid_json PROPERTIES FIXTURES_REQUIRED fit_humanoid)
+    set(expect_error ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/support/expect_error.py)
+    set(fit $<TARGET_FILE:spherig> fit ${SPHERIG_DATA_DIR}/humanoid.glb -o ${CMAKE_BINARY_DIR}/never.json)
+    add_test(NAME cli_fit_refuses_two_rays COMMAND ${expect_error} --rays -- ${fit} --rays 2)
+    add_test(NAME cli_fit_refuses_pd_one COMMAND ${expect_error} --pd -- ${fit} --pd 1)
+    add_test(NAME cli_fit_refuses_p_not_dividing COMMAND ${expect_error} 3,80 -- ${fit} --per-level 3)
+    add_test(NAME cli_fit_refuses_negative_delta COMMAND ${expect_error} --delta -- ${fit} --delta -0.1)
+    add_test(NAME cli_fit_refuses_budget_below_regions COMMAND ${expect_error} max-spheres,14 -- ${fit} --max-spheres 5)
+    add_test(NAME cli_fit_refuses_unknown_region COMMAND ${expect_error} tail -- ${fit} --max-spheres tail=2)
+    add_test(NAME cli_fit_missing_file
+      COMMAND ${expect_error} no_such.glb -- $<TARGET_FILE:spherig> fit ${CMAKE_BINARY_DIR}/no_such.glb -o ${CMAKE_BINARY_DIR}/never.json)
+    add_test(NAME cli_info_missing_file_one_line
+      COMMAND ${expect_error} no_such.glb -- $<TARGET_FILE:spherig> info ${CMAKE_BINARY_DIR}/no_such.glb)
+  endif()
   # The default character and its generator (examples/make_humanoid).
   # One process: every case reads the same generated character, made once (several seconds).
   spherig_test(humanoid_tests ONE_PROCESS
