@@ -18,4 +18,7 @@ void add_fit_command(CLI::App& app, int& exit_code);
 // Adds `spherig regions FILE`.
 void add_regions_command(CLI::App& app, int& exit_code);
 
+// Adds `spherig experiment FILE... -o table.md`.
+void add_experiment_command(CLI::App& app, int& exit_code);
+
 }  // namespace spherig::cli

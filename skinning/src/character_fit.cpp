@@ -34,7 +34,7 @@ void character_regions(const Character& character, RegionMap& regions, std::vect
                                     character.weights, slot_node, regions);
 }
 
-Result<CharacterFit> fit_character(const Character& character, const CharacterFitOptions& options) {
+Result<CharacterFit> plan_character_fit(const Character& character, const CharacterFitOptions& options) {
   CharacterFit out;
   character_regions(character, out.regions, out.triangle_region);
   const auto joint_pos = bind_joint_positions(character);
@@ -66,7 +66,14 @@ Result<CharacterFit> fit_character(const Character& character, const CharacterFi
   for (const RegionFitSpec& s : out.specs)
     if (!region_tris[s.label].empty()) used.push_back(s);
   out.specs = std::move(used);
+  return out;
+}
 
+Result<CharacterFit> fit_character(const Character& character, const CharacterFitOptions& options) {
+  auto planned = plan_character_fit(character, options);
+  if (!planned) return planned.error();
+  CharacterFit out = std::move(planned).value();
+  const TriangleMesh& mesh = character.bind_mesh;
   auto body = fit_body(mesh, out.triangle_region, out.specs, options.body);
   if (!body) return body.error();
   out.body = std::move(body).value();

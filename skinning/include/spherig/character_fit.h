@@ -33,6 +33,10 @@ struct CharacterFit {
 // Regions and their triangle labels for `character` (what `spherig regions` prints).
 void character_regions(const Character& character, RegionMap& regions, std::vector<uint32_t>& triangle_region);
 
+// Regions, triangle labels and one traversal spec per region with triangles (budgets applied),
+// without fitting: CharacterFit::body stays empty. Errors: an unknown region name in the budgets.
+Result<CharacterFit> plan_character_fit(const Character& character, const CharacterFitOptions& options);
+
 // Fits `character` in its bind pose (bind_mesh, see character.h). Errors: invalid options,
 // an unknown region name in the budgets, and whatever fit_body reports.
 Result<CharacterFit> fit_character(const Character& character, const CharacterFitOptions& options);
