@@ -13,6 +13,8 @@ add_library(spherig_core
   src/level_selection.cpp
   src/gap_fill.cpp
   src/body_fit.cpp
+  src/triangle_tests.cpp
+  src/exact_contact.cpp
 )
 target_include_directories(spherig_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(spherig_core

@@ -29,6 +29,8 @@ if(SPHERIG_TESTS)
       lib/sphere_fit_test.cpp
       lib/level_selection_test.cpp
       lib/body_fit_test.cpp
+      lib/triangle_tests_test.cpp
+      lib/exact_contact_test.cpp
     LIBS spherig_core)
   spherig_test(skinning_tests
     SOURCES
