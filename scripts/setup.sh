@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 
 packages=(build-essential cmake ninja-build pkg-config
   libceres-dev libopenmesh-dev libglm-dev libtinygltf-dev libembree-dev libtbb-dev
-  libgtest-dev libbenchmark-dev nlohmann-json3-dev libcli11-dev libstb-dev
+  libgtest-dev libbenchmark-dev nlohmann-json3-dev libcli11-dev libstb-dev libcgal-dev
   assimp-testmodels nodejs npm)
 missing=()
 for p in "${packages[@]}"; do

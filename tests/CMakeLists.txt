@@ -32,6 +32,15 @@ if(SPHERIG_TESTS)
       lib/triangle_tests_test.cpp
       lib/exact_contact_test.cpp
     LIBS spherig_core)
+  # Independent oracle for the exact triangle tests (Debian libcgal-dev, header-only).
+  find_package(CGAL QUIET)
+  if(CGAL_FOUND)
+    spherig_test(triangle_tests_cgal_test
+      SOURCES lib/triangle_tests_cgal_test.cpp
+      LIBS spherig_core CGAL::CGAL)
+  else()
+    message(STATUS "CGAL not found: triangle_tests_cgal_test is not built")
+  endif()
   spherig_test(skinning_tests
     SOURCES
       skinning/regions_test.cpp
