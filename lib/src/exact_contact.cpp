@@ -3,7 +3,7 @@
 // GImpact 1.8 ms and FCL 6.5 ms). Layout: one Embree scene per region holding one
 // RTC_GEOMETRY_TYPE_USER geometry whose primitives are the region's triangles; the bounds
 // callback returns each triangle's box grown by τ/2 and rounded outwards, so overlapping boxes
-// include every triangle pair within τ. Scenes are built with quality LOW and geometries with
+// include every triangle pair within τ. Scenes are DYNAMIC with quality LOW and geometries
 // REFIT, so update() refits the topology-fixed BVHs instead of rebuilding them. The collide
 // callback runs the exact narrow phase (triangle_tests.h) on each candidate pair.
 #include "spherig/exact_contact.h"
@@ -73,13 +73,13 @@ struct ExactContactQuery::Impl {
   }
 
   void compute_boxes() {
+    // Grown by τ/2 plus 2^-21 of |coordinate| + τ/2, which exceeds the subtraction's rounding
+    // (half an ulp of a result no larger than that): the float box contains the exact one.
     const float h = 0.5f * threshold;
-    constexpr float kInf = std::numeric_limits<float>::infinity();
     for (size_t t = 0; t < triangles.size(); ++t) {
       const glm::vec3 &a = positions[triangles[t].x], &b = positions[triangles[t].y], &c = positions[triangles[t].z];
-      const glm::vec3 lo = glm::min(glm::min(a, b), c) - h, hi = glm::max(glm::max(a, b), c) + h;
-      boxes[t] = {{std::nextafter(lo.x, -kInf), std::nextafter(lo.y, -kInf), std::nextafter(lo.z, -kInf)},
-                  {std::nextafter(hi.x, kInf), std::nextafter(hi.y, kInf), std::nextafter(hi.z, kInf)}};
+      const glm::vec3 lo = glm::min(glm::min(a, b), c), hi = glm::max(glm::max(a, b), c);
+      boxes[t] = {lo - (h + (glm::abs(lo) + h) * 0x1p-21f), hi + (h + (glm::abs(hi) + h) * 0x1p-21f)};
     }
   }
 };
@@ -90,6 +90,17 @@ void region_bounds(const RTCBoundsFunctionArguments* args) {
   const auto* region = static_cast<const Region*>(args->geometryUserPtr);
   const Box& b = (*region->boxes)[region->triangles[args->primID]];
   *args->bounds_o = RTCBounds{b.lo.x, b.lo.y, b.lo.z, 0.0f, b.hi.x, b.hi.y, b.hi.z, 0.0f};
+}
+
+// Least squared distance between a vertex of triangle a and one of b.
+double vertex_gap_squared(const std::vector<glm::vec3>& p, const glm::uvec3& a, const glm::uvec3& b) {
+  double best = std::numeric_limits<double>::infinity();
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      const glm::dvec3 d = glm::dvec3(p[a[i]]) - glm::dvec3(p[b[j]]);
+      best = std::min(best, d.x * d.x + d.y * d.y + d.z * d.z);
+    }
+  return best;
 }
 
 // The narrow phase for one region pair, accumulating into `out`.
@@ -111,10 +122,17 @@ struct PairTest {
       ++out->intersecting_pairs;
       out->min_distance = 0.0;
     } else {
-      const double d = separated_triangle_distance(p[fa.x], p[fa.y], p[fa.z], p[fb.x], p[fb.y], p[fb.z]);
-      if (!(d <= double(m->threshold))) return;
-      ++out->close_pairs;
-      out->min_distance = std::min(out->min_distance, d);
+      const double tau = m->threshold;
+      // Once min_distance is 0 (or in kFirst mode) only "within τ?" matters: two vertices within
+      // τ settle it without the 15 feature distances (common in deep interpenetration).
+      if ((first_only || out->min_distance == 0.0) && vertex_gap_squared(p, fa, fb) <= tau * tau) {
+        ++out->close_pairs;
+      } else {
+        const double d = separated_triangle_distance_within(p[fa.x], p[fa.y], p[fa.z], p[fb.x], p[fb.y], p[fb.z], tau);
+        if (!(d <= tau)) return;
+        ++out->close_pairs;
+        out->min_distance = std::min(out->min_distance, d);
+      }
     }
     out->contact = true;
     done = first_only;
@@ -178,6 +196,9 @@ Result<ExactContactQuery> ExactContactQuery::create(const TriangleMesh& mesh,
   for (Region& r : m.regions) {
     r.boxes = &m.boxes;
     r.scene = rtcNewScene(m.device);
+    // DYNAMIC is what makes the commit refit: without it Embree 3.13 rebuilds the BVH even for
+    // REFIT geometries (measured 3.0 ms against 0.19 ms for 12.9k triangles).
+    rtcSetSceneFlags(r.scene, RTC_SCENE_FLAG_DYNAMIC);
     rtcSetSceneBuildQuality(r.scene, RTC_BUILD_QUALITY_LOW);
     r.geometry = rtcNewGeometry(m.device, RTC_GEOMETRY_TYPE_USER);
     rtcSetGeometryUserPrimitiveCount(r.geometry, unsigned(r.triangles.size()));

@@ -172,6 +172,50 @@ double point_face_squared(const glm::dvec3& p, const glm::dvec3* t) {
   return h * h / nn;
 }
 
+// Triangle b lies wholly farther than `limit` on one side of a's plane (a lower bound on the
+// distance). Only when a's normal is well conditioned (sine of the angle at a[0] > 1e-3).
+bool beyond_plane(const glm::dvec3* a, const glm::dvec3* b, double limit) {
+  const glm::dvec3 e1 = a[1] - a[0], e2 = a[2] - a[0], n = glm::cross(e1, e2);
+  const double nn = squared(n);
+  if (!(nn > 1e-6 * squared(e1) * squared(e2))) return false;
+  const double s0 = glm::dot(b[0] - a[0], n), s1 = glm::dot(b[1] - a[0], n), s2 = glm::dot(b[2] - a[0], n);
+  const double m = std::min({std::abs(s0), std::abs(s1), std::abs(s2)});
+  return ((s0 > 0 && s1 > 0 && s2 > 0) || (s0 < 0 && s1 < 0 && s2 < 0)) && m * m > limit * limit * nn;
+}
+
+// Squared distance of the closest points of two segments (Ericson §5.1.9), written to on_a, on_b.
+double segment_segment_squared(const glm::dvec3& p0, const glm::dvec3& p1, const glm::dvec3& q0,
+                               const glm::dvec3& q1, glm::dvec3& on_a, glm::dvec3& on_b) {
+  const glm::dvec3 d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const double a = glm::dot(d1, d1), e = glm::dot(d2, d2), f = glm::dot(d2, r);
+  double s = 0.0, t = 0.0;
+  if (a == 0.0 && e == 0.0) {
+    // two points
+  } else if (a == 0.0) {
+    t = std::clamp(f / e, 0.0, 1.0);
+  } else {
+    const double c = glm::dot(d1, r);
+    if (e == 0.0) {
+      s = std::clamp(-c / a, 0.0, 1.0);
+    } else {
+      const double b = glm::dot(d1, d2), denom = a * e - b * b;
+      // Parallel segments (denom 0): any s works; s = 0 and the clamping below find the pair.
+      s = denom > 0.0 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
+      t = (b * s + f) / e;
+      if (t < 0.0) {
+        t = 0.0;
+        s = std::clamp(-c / a, 0.0, 1.0);
+      } else if (t > 1.0) {
+        t = 1.0;
+        s = std::clamp((b - c) / a, 0.0, 1.0);
+      }
+    }
+  }
+  on_a = p0 + d1 * s;
+  on_b = q0 + d2 * t;
+  return squared(on_a - on_b);
+}
+
 }  // namespace
 
 int orient3d(const glm::vec3& a, const glm::vec3& b, const glm::vec3& c, const glm::vec3& d) {
@@ -216,56 +260,39 @@ bool triangles_intersect(const glm::vec3& p0, const glm::vec3& p1, const glm::ve
 
 ClosestPoints segment_segment_closest(const glm::dvec3& p0, const glm::dvec3& p1,
                                       const glm::dvec3& q0, const glm::dvec3& q1) {
-  const glm::dvec3 d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
-  const double a = glm::dot(d1, d1), e = glm::dot(d2, d2), f = glm::dot(d2, r);
-  double s = 0.0, t = 0.0;
-  if (a == 0.0 && e == 0.0) {
-    // two points
-  } else if (a == 0.0) {
-    t = std::clamp(f / e, 0.0, 1.0);
-  } else {
-    const double c = glm::dot(d1, r);
-    if (e == 0.0) {
-      s = std::clamp(-c / a, 0.0, 1.0);
-    } else {
-      const double b = glm::dot(d1, d2), denom = a * e - b * b;
-      // Parallel segments (denom 0): any s works; s = 0 and the clamping below find the pair.
-      s = denom > 0.0 ? std::clamp((b * f - c * e) / denom, 0.0, 1.0) : 0.0;
-      t = (b * s + f) / e;
-      if (t < 0.0) {
-        t = 0.0;
-        s = std::clamp(-c / a, 0.0, 1.0);
-      } else if (t > 1.0) {
-        t = 1.0;
-        s = std::clamp((b - c) / a, 0.0, 1.0);
-      }
-    }
-  }
   ClosestPoints out;
-  out.on_a = p0 + d1 * s;
-  out.on_b = q0 + d2 * t;
-  out.distance = glm::length(out.on_a - out.on_b);
+  out.distance = std::sqrt(segment_segment_squared(p0, p1, q0, q1, out.on_a, out.on_b));
   return out;
 }
 
-double triangle_distance(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2,
-                         const glm::vec3& q0, const glm::vec3& q1, const glm::vec3& q2) {
-  if (triangles_intersect(p0, p1, p2, q0, q1, q2)) return 0.0;
-  return separated_triangle_distance(p0, p1, p2, q0, q1, q2);
+double separated_triangle_distance_within(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2,
+                                          const glm::vec3& q0, const glm::vec3& q1, const glm::vec3& q2,
+                                          double limit) {
+  const glm::dvec3 p[3] = {p0, p1, p2}, q[3] = {q0, q1, q2};
+  const double reject = limit * (1.0 + 1e-6);
+  if (beyond_plane(p, q, reject) || beyond_plane(q, p, reject)) return std::numeric_limits<double>::infinity();
+  const double d = separated_triangle_distance(p0, p1, p2, q0, q1, q2);
+  return d <= limit ? d : std::numeric_limits<double>::infinity();
 }
 
 double separated_triangle_distance(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2,
                                    const glm::vec3& q0, const glm::vec3& q1, const glm::vec3& q2) {
   const glm::dvec3 p[3] = {p0, p1, p2}, q[3] = {q0, q1, q2};
   double best = std::numeric_limits<double>::infinity();
+  glm::dvec3 on_a, on_b;
   for (int k = 0; k < 3; ++k) {
     best = std::min({best, point_face_squared(p[k], q), point_face_squared(q[k], p)});
-    for (int l = 0; l < 3; ++l) {
-      const ClosestPoints c = segment_segment_closest(p[k], p[(k + 1) % 3], q[l], q[(l + 1) % 3]);
-      best = std::min(best, c.distance * c.distance);
-    }
+    for (int l = 0; l < 3; ++l)
+      best = std::min(best, segment_segment_squared(p[k], p[(k + 1) % 3], q[l], q[(l + 1) % 3], on_a, on_b));
   }
   return std::sqrt(best);
+}
+
+
+double triangle_distance(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2,
+                         const glm::vec3& q0, const glm::vec3& q1, const glm::vec3& q2) {
+  if (triangles_intersect(p0, p1, p2, q0, q1, q2)) return 0.0;
+  return separated_triangle_distance(p0, p1, p2, q0, q1, q2);
 }
 
 }  // namespace spherig

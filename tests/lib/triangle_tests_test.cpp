@@ -202,5 +202,26 @@ TEST(TriangleDistance, MatchesDenseSamplingOnRandomTriangles) {
   }
 }
 
+TEST(TriangleDistance, WithinLimitEqualsTheFullDistanceOrInfinity) {
+  Random rng(8);
+  int below = 0;
+  for (int k = 0; k < 5000; ++k) {
+    Tri p, q;
+    for (glm::vec3& v : p) v = random_point(rng, 1.0f);
+    const glm::vec3 o = random_point(rng, 1.2f);
+    for (glm::vec3& v : q) v = random_point(rng, 1.0f) + o;
+    if (intersect(p, q)) continue;
+    const double d = distance(p, q), limit = 0.2;
+    const double w = separated_triangle_distance_within(p[0], p[1], p[2], q[0], q[1], q[2], limit);
+    if (d <= limit) {
+      EXPECT_EQ(w, d);
+      ++below;
+    } else {
+      EXPECT_EQ(w, std::numeric_limits<double>::infinity());
+    }
+  }
+  EXPECT_GT(below, 100);
+}
+
 }  // namespace
 }  // namespace spherig

@@ -50,4 +50,11 @@ double triangle_distance(const glm::vec3& p0, const glm::vec3& p1, const glm::ve
 double separated_triangle_distance(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2,
                                    const glm::vec3& q0, const glm::vec3& q1, const glm::vec3& q2);
 
+// separated_triangle_distance() when it is <= limit, else +infinity; faster when most pairs
+// are farther than `limit`: a face plane of either triangle with the other triangle wholly
+// beyond limit·(1 + 1e-6) on one side rejects the pair without the 15 feature distances.
+double separated_triangle_distance_within(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2,
+                                          const glm::vec3& q0, const glm::vec3& q1, const glm::vec3& q2,
+                                          double limit);
+
 }  // namespace spherig
