@@ -118,21 +118,24 @@ struct PairTest {
       if (wa[i] == wb.x || wa[i] == wb.y || wa[i] == wb.z) return;
     const std::vector<glm::vec3>& p = m->positions;
     const glm::uvec3 fa = m->triangles[ta], fb = m->triangles[tb];
-    if (triangles_intersect(p[fa.x], p[fa.y], p[fa.z], p[fb.x], p[fb.y], p[fb.z])) {
+    const glm::vec3 &a0 = p[fa.x], &a1 = p[fa.y], &a2 = p[fa.z], &b0 = p[fb.x], &b1 = p[fb.y], &b2 = p[fb.z];
+    const double tau = m->threshold, kSlack = 1e-6;
+    // Most candidates from τ-grown boxes are farther than τ: a separating face plane drops them
+    // before the exact predicates (τ > 0 so that a positive gap also rules out intersection).
+    const double gap = triangle_distance_lower_bound(a0, a1, a2, b0, b1, b2);
+    if (tau > 0.0 && gap > tau * (1.0 + kSlack)) return;
+    if (triangles_intersect(a0, a1, a2, b0, b1, b2)) {
       ++out->intersecting_pairs;
       out->min_distance = 0.0;
+    } else if ((first_only || gap * (1.0 - kSlack) >= out->min_distance) && vertex_gap_squared(p, fa, fb) <= tau * tau) {
+      // The pair cannot lower min_distance, so only "within τ?" matters: two vertices within τ
+      // settle it without the 15 feature distances.
+      ++out->close_pairs;
     } else {
-      const double tau = m->threshold;
-      // Once min_distance is 0 (or in kFirst mode) only "within τ?" matters: two vertices within
-      // τ settle it without the 15 feature distances (common in deep interpenetration).
-      if ((first_only || out->min_distance == 0.0) && vertex_gap_squared(p, fa, fb) <= tau * tau) {
-        ++out->close_pairs;
-      } else {
-        const double d = separated_triangle_distance_within(p[fa.x], p[fa.y], p[fa.z], p[fb.x], p[fb.y], p[fb.z], tau);
-        if (!(d <= tau)) return;
-        ++out->close_pairs;
-        out->min_distance = std::min(out->min_distance, d);
-      }
+      const double d = separated_triangle_distance(a0, a1, a2, b0, b1, b2);
+      if (!(d <= tau)) return;
+      ++out->close_pairs;
+      out->min_distance = std::min(out->min_distance, d);
     }
     out->contact = true;
     done = first_only;

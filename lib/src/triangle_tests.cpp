@@ -172,15 +172,15 @@ double point_face_squared(const glm::dvec3& p, const glm::dvec3* t) {
   return h * h / nn;
 }
 
-// Triangle b lies wholly farther than `limit` on one side of a's plane (a lower bound on the
-// distance). Only when a's normal is well conditioned (sine of the angle at a[0] > 1e-3).
-bool beyond_plane(const glm::dvec3* a, const glm::dvec3* b, double limit) {
+// Gap by which triangle b lies wholly on one side of a's plane, 0 if it straddles it or a's
+// normal is ill-conditioned (sine of the angle at a[0] <= 1e-3).
+double plane_gap(const glm::dvec3* a, const glm::dvec3* b) {
   const glm::dvec3 e1 = a[1] - a[0], e2 = a[2] - a[0], n = glm::cross(e1, e2);
   const double nn = squared(n);
-  if (!(nn > 1e-6 * squared(e1) * squared(e2))) return false;
+  if (!(nn > 1e-6 * squared(e1) * squared(e2))) return 0.0;
   const double s0 = glm::dot(b[0] - a[0], n), s1 = glm::dot(b[1] - a[0], n), s2 = glm::dot(b[2] - a[0], n);
-  const double m = std::min({std::abs(s0), std::abs(s1), std::abs(s2)});
-  return ((s0 > 0 && s1 > 0 && s2 > 0) || (s0 < 0 && s1 < 0 && s2 < 0)) && m * m > limit * limit * nn;
+  if (!((s0 > 0 && s1 > 0 && s2 > 0) || (s0 < 0 && s1 < 0 && s2 < 0))) return 0.0;
+  return std::min({std::abs(s0), std::abs(s1), std::abs(s2)}) / std::sqrt(nn);
 }
 
 // Squared distance of the closest points of two segments (Ericson §5.1.9), written to on_a, on_b.
@@ -265,14 +265,18 @@ ClosestPoints segment_segment_closest(const glm::dvec3& p0, const glm::dvec3& p1
   return out;
 }
 
-double separated_triangle_distance_within(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2,
-                                          const glm::vec3& q0, const glm::vec3& q1, const glm::vec3& q2,
-                                          double limit) {
+double triangle_distance_lower_bound(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2,
+                                     const glm::vec3& q0, const glm::vec3& q1, const glm::vec3& q2) {
   const glm::dvec3 p[3] = {p0, p1, p2}, q[3] = {q0, q1, q2};
-  const double reject = limit * (1.0 + 1e-6);
-  if (beyond_plane(p, q, reject) || beyond_plane(q, p, reject)) return std::numeric_limits<double>::infinity();
-  const double d = separated_triangle_distance(p0, p1, p2, q0, q1, q2);
-  return d <= limit ? d : std::numeric_limits<double>::infinity();
+  // Separating axes: both face normals and the line through the centroids.
+  const glm::dvec3 axis = (q[0] + q[1] + q[2]) - (p[0] + p[1] + p[2]);
+  double axis_gap = 0.0;
+  if (const double len = std::sqrt(squared(axis)); len > 0.0) {
+    const double p_max = std::max({glm::dot(p[0], axis), glm::dot(p[1], axis), glm::dot(p[2], axis)});
+    const double q_min = std::min({glm::dot(q[0], axis), glm::dot(q[1], axis), glm::dot(q[2], axis)});
+    axis_gap = std::max(0.0, (q_min - p_max) / len);
+  }
+  return std::max({axis_gap, plane_gap(p, q), plane_gap(q, p)});
 }
 
 double separated_triangle_distance(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2,

@@ -202,25 +202,23 @@ TEST(TriangleDistance, MatchesDenseSamplingOnRandomTriangles) {
   }
 }
 
-TEST(TriangleDistance, WithinLimitEqualsTheFullDistanceOrInfinity) {
+TEST(TriangleDistanceLowerBound, NeverAboveTheDistanceAndTightForParallelFaces) {
   Random rng(8);
-  int below = 0;
+  int useful = 0;
   for (int k = 0; k < 5000; ++k) {
     Tri p, q;
     for (glm::vec3& v : p) v = random_point(rng, 1.0f);
-    const glm::vec3 o = random_point(rng, 1.2f);
+    const glm::vec3 o = random_point(rng, 2.0f);
     for (glm::vec3& v : q) v = random_point(rng, 1.0f) + o;
-    if (intersect(p, q)) continue;
-    const double d = distance(p, q), limit = 0.2;
-    const double w = separated_triangle_distance_within(p[0], p[1], p[2], q[0], q[1], q[2], limit);
-    if (d <= limit) {
-      EXPECT_EQ(w, d);
-      ++below;
-    } else {
-      EXPECT_EQ(w, std::numeric_limits<double>::infinity());
-    }
+    const double d = distance(p, q), lb = triangle_distance_lower_bound(p[0], p[1], p[2], q[0], q[1], q[2]);
+    EXPECT_LE(lb, d * (1 + 1e-9) + 1e-12) << k;
+    EXPECT_GE(lb, 0.0);
+    useful += lb > 0.5 * d;
   }
-  EXPECT_GT(below, 100);
+  EXPECT_GT(useful, 500);
+  // Parallel faces overlapping in projection: the bound is the distance.
+  const Tri t{{{0, 0, 0}, {2, 0, 0}, {0, 2, 0}}}, u{{{0.2f, 0.2f, 0.75f}, {1, 0.2f, 0.75f}, {0.2f, 1, 0.75f}}};
+  EXPECT_NEAR(triangle_distance_lower_bound(t[0], t[1], t[2], u[0], u[1], u[2]), 0.75, 1e-7);
 }
 
 }  // namespace
