@@ -131,12 +131,12 @@ BENCHMARK_CAPTURE(BM_Frame, update_only, ContactBroadPhase::kEmbreeCollide, Cont
 BENCHMARK_CAPTURE(BM_Frame, box_all_pairs, ContactBroadPhase::kBoxAllPairs, ContactMode::kFull, false)
     ->Unit(benchmark::kMillisecond)->Iterations(kFrames);
 
-// Remembers the time per iteration so main can print the ratios.
+// Remembers the CPU time per iteration (single-threaded work; robust on a shared machine).
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     ConsoleReporter::ReportRuns(runs);
-    for (const Run& r : runs) ms[r.benchmark_name()] = r.GetAdjustedRealTime();
+    for (const Run& r : runs) ms[r.benchmark_name()] = r.GetAdjustedCPUTime();
   }
   std::map<std::string, double> ms;
 };
@@ -157,7 +157,7 @@ int main(int argc, char** argv) {
   };
   const double embree = get("BM_Frame/embree_collide"), first = get("BM_Frame/embree_collide_first"),
                refit = get("BM_Frame/update_only"), boxes = get("BM_Frame/box_all_pairs");
-  std::printf("\nelbow, 2 regions x %.0f triangles, per frame (update + query):\n",
+  std::printf("\nelbow, 2 regions x %.0f triangles, CPU time per frame (update + query):\n",
               double(spherig::elbow().mesh.triangles.size()) / 2);
   std::printf("  embree rtcCollide %.3f ms (of which update/refit %.3f ms), first-contact mode %.3f ms\n", embree,
               refit, first);

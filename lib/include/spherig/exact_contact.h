@@ -6,7 +6,10 @@
 //
 // Built once for a topology (triangles, labels); per frame, update() takes the posed vertex
 // positions and refits one Embree BVH per region, and query() runs Embree's rtcCollide on the
-// two regions' BVHs with the exact tests in the callback (triangle_tests.h).
+// two regions' BVHs with the exact tests in the callback (triangle_tests.h). Intersection is
+// exact; "distance <= τ" is decided in double, so a pair at exactly τ may go either way.
+// Elbow benchmark (tests/benchmarks/exact_contact_benchmark.cpp): ~20x faster than testing
+// all pairs of τ-grown boxes, same results bit for bit.
 #pragma once
 
 #include <cstdint>
@@ -51,8 +54,8 @@ enum class ContactBroadPhase { kEmbreeCollide, kBoxAllPairs };
 
 class ExactContactQuery {
  public:
-  // `mesh` gives the topology and the rest positions used for welding (they need not be the
-  // first frame) and are the current frame until update(); `region_of_triangle[t]` labels
+  // `mesh` gives the topology and the rest positions used for welding (vertices split at rest
+  // stay "shared" in every pose) and are the current frame until update(); `region_of_triangle[t]` labels
   // triangle t (any values). `threshold` is τ in model units, finite and >= 0. Errors: label
   // count != triangle count, a vertex index out of range, a non-finite position or
   // threshold, an Embree failure. The mesh is copied; it need not outlive the query.

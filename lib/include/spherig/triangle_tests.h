@@ -52,10 +52,10 @@ double separated_triangle_distance(const glm::vec3& p0, const glm::vec3& p1, con
 
 // A cheap lower bound on triangle_distance(): the largest gap between the triangles'
 // projections on three separating-axis candidates, the two face normals and the line through
-// the centroids (0 when all three projections overlap). Computed in
-// double: it may exceed the distance by rounding (relative ~1e-12 for well-shaped triangles),
-// so callers comparing it against a threshold should leave a relative slack (1e-6 is ample).
-// Faces whose angle at the first vertex has a sine below 1e-3 are not used.
+// the centroids (0 when all three projections overlap). Computed in double, it may exceed the
+// distance by rounding (relative ~1e-12 for well-shaped triangles), so compare it against a
+// threshold with a relative slack (1e-6 is ample). Faces whose angle at the first vertex has a
+// sine below 1e-3 are not used as axes.
 double triangle_distance_lower_bound(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2,
                                      const glm::vec3& q0, const glm::vec3& q1, const glm::vec3& q2);
 
