@@ -8,8 +8,8 @@
 // positions and refits one Embree BVH per region, and query() runs Embree's rtcCollide on the
 // two regions' BVHs with the exact tests in the callback (triangle_tests.h). Intersection is
 // exact; "distance <= τ" is decided in double, so a pair at exactly τ may go either way.
-// Elbow benchmark (tests/benchmarks/exact_contact_benchmark.cpp): ~20x faster than testing
-// all pairs of τ-grown boxes, same results bit for bit.
+// Elbow benchmark (tests/benchmarks/exact_contact_benchmark.cpp, 2 × 12.9k triangles): 3.7 ms
+// per frame (0.6 ms in kFirst mode) against 116 ms for all pairs of τ-grown boxes, same results.
 #pragma once
 
 #include <cstdint>
@@ -75,8 +75,8 @@ class ExactContactQuery {
   Status update(std::span<const glm::vec3> positions);
 
   // Fills out[i] for pairs[i]; out.size() must equal pairs.size(). A label without triangles
-  // gives no contact. Errors: size mismatch, a pair with a == b. Allocates nothing. Runs on
-  // the calling thread (Embree device "threads=1").
+  // gives no contact. Errors: size mismatch, a pair with a == b. Allocates nothing of its own.
+  // Runs on the calling thread (Embree device "threads=1").
   Status query(std::span<const RegionPair> pairs, std::span<RegionPairContact> out,
                ContactMode mode = ContactMode::kFull,
                ContactBroadPhase broad_phase = ContactBroadPhase::kEmbreeCollide) const;
