@@ -19,3 +19,8 @@ target_link_libraries(collision_benchmark PRIVATE spherig_core benchmark::benchm
 add_executable(refit_benchmark refit_benchmark.cpp)
 target_include_directories(refit_benchmark PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(refit_benchmark PRIVATE spherig_core Ceres::ceres benchmark::benchmark)
+
+# Exact triangle-level contact between region pairs: rtcCollide vs all pairs of boxes.
+add_executable(exact_contact_benchmark exact_contact_benchmark.cpp)
+target_include_directories(exact_contact_benchmark PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(exact_contact_benchmark PRIVATE spherig_core benchmark::benchmark)
