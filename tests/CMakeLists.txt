@@ -128,8 +128,6 @@ if(SPHERIG_TESTS)
   spherig_test(humanoid_tests ONE_PROCESS
     SOURCES
       examples/make_humanoid_test.cpp
-      examples/triangle_geometry.cpp
-      examples/triangle_geometry_test.cpp
     LIBS humanoid_generator spherig_core TinyGLTF::TinyGLTF)
   add_test(NAME make_humanoid_runs
     COMMAND make_humanoid -o ${CMAKE_CURRENT_BINARY_DIR}/humanoid_generated.glb)

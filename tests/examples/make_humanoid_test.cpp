@@ -2,6 +2,7 @@
 // self-intersection-free 2-manifold, its skin and clips are well formed, and the contact
 // clips really bring the named parts into contact (the generator's own LBS; exact triangles).
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -15,7 +16,7 @@
 #include <gtest/gtest.h>
 #include <tiny_gltf.h>
 
-#include "examples/triangle_geometry.h"
+#include "spherig/triangle_tests.h"
 #include "make_humanoid/gltf_writer.h"
 #include "make_humanoid/humanoid.h"
 #include "make_humanoid/pose.h"
@@ -24,7 +25,6 @@
 namespace spherig::humanoid {
 namespace {
 
-using test::Triangle;
 
 const Humanoid& humanoid() {
   static const Humanoid h = make_humanoid();
@@ -62,7 +62,11 @@ std::vector<uint32_t> region(const std::set<uint32_t>& joints) {
   return out;
 }
 
+using Triangle = std::array<glm::vec3, 3>;
 Triangle triangle(const std::vector<glm::vec3>& pos, const glm::uvec3& t) { return {pos[t.x], pos[t.y], pos[t.z]}; }
+// The exact tests of lib/triangle_tests.h on triangle triples.
+bool intersect(const Triangle& a, const Triangle& b) { return triangles_intersect(a[0], a[1], a[2], b[0], b[1], b[2]); }
+double distance(const Triangle& a, const Triangle& b) { return triangle_distance(a[0], a[1], a[2], b[0], b[1], b[2]); }
 
 // Uniform grid over triangle boxes: cell -> triangles whose box (grown by `margin`) overlaps it.
 struct Grid {
@@ -103,7 +107,7 @@ double region_distance(const std::vector<glm::vec3>& pos, const std::vector<uint
     for_cells(g, lo, hi, [&](const auto& k) {
       const auto it = g.cells.find(k);
       if (it == g.cells.end()) return;
-      for (uint32_t u : it->second) best = std::min(best, test::triangle_distance(ta, triangle(pos, tris[u])));
+      for (uint32_t u : it->second) best = std::min(best, distance(ta, triangle(pos, tris[u])));
     });
   }
   return best;
@@ -203,7 +207,7 @@ TEST(HumanoidMesh, RestPoseHasNoSelfIntersection) {
         for (int x = 0; x < 3; ++x)
           for (int y = 0; y < 3; ++y) shared |= ta[x] == tb[y];
         if (shared) continue;
-        intersecting += test::triangles_intersect(triangle(mesh.positions, ta), triangle(mesh.positions, tb));
+        intersecting += intersect(triangle(mesh.positions, ta), triangle(mesh.positions, tb));
       }
   EXPECT_EQ(intersecting, 0u);
 }
