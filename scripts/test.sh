@@ -8,7 +8,8 @@ if [ "${1:-}" = "--sanitize" ]; then
   export SPHERIG_BUILD_DIR="${SPHERIG_BUILD_DIR:-build-asan}"
   export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1"
   export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-  args+=(-DSPHERIG_SANITIZE=address,undefined)
+  # The CGAL oracle checks the same code in the plain build; under the sanitizers it only costs.
+  args+=(-DSPHERIG_SANITIZE=address,undefined -DSPHERIG_CGAL_ORACLE=OFF)
 fi
 bash scripts/setup.sh "${args[@]}"
 ctest --test-dir "${SPHERIG_BUILD_DIR:-build}" --output-on-failure --parallel "$(nproc)"

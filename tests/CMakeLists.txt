@@ -47,7 +47,11 @@ if(SPHERIG_TESTS)
       lib/exact_contact_test.cpp
     LIBS spherig_core)
   # Independent oracle for the exact triangle tests (Debian libcgal-dev, header-only).
-  find_package(CGAL QUIET)
+  # An exact-geometry oracle for the triangle tests (CGAL, header-only and slow to compile).
+  option(SPHERIG_CGAL_ORACLE "Build the CGAL oracle test of the exact triangle tests" ON)
+  if(SPHERIG_CGAL_ORACLE)
+    find_package(CGAL QUIET)
+  endif()
   if(CGAL_FOUND)
     spherig_test(triangle_tests_cgal_test
       SOURCES lib/triangle_tests_cgal_test.cpp
