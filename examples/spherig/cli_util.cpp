@@ -1,6 +1,8 @@
 #include "cli_util.h"
 
 #include <cerrno>
+#include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -35,6 +37,19 @@ const Clip* find_clip(const Character& c, const std::string& key) {
   }
   return nullptr;
 }
+
+namespace {
+double now_wall() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+double now_cpu() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+}  // namespace
+
+Stopwatch::Stopwatch() : wall0_(now_wall()), cpu0_(now_cpu()) {}
+double Stopwatch::wall() const { return now_wall() - wall0_; }
+double Stopwatch::cpu() const { return now_cpu() - cpu0_; }
 
 bool stderr_is_tty() { return ::isatty(STDERR_FILENO) == 1; }
 

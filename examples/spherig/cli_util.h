@@ -14,6 +14,18 @@ bool write_atomically(const std::string& path, const std::string& text, std::str
 // The clip with exactly this name, else the one with this index; nullptr when neither.
 const Clip* find_clip(const Character& character, const std::string& key);
 
+// Wall-clock and process CPU time since construction, in seconds (the CPU figure is the one
+// to trust on a machine shared with other work).
+class Stopwatch {
+ public:
+  Stopwatch();
+  double wall() const;
+  double cpu() const;
+
+ private:
+  double wall0_, cpu0_;
+};
+
 // True when stderr is a terminal (progress is shown only there, never in CI logs).
 bool stderr_is_tty();
 

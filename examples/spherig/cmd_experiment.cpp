@@ -1,7 +1,6 @@
 // `spherig experiment FILE... -o table.md`: the paper's experiment (its §6: torso, N_s ∈ {1,2,4},
 // M1 / M2 / M1-A, PD 30 %, N_r 80) and the whole body on each character, as a markdown table
 // with the METRICS.md figures, followed by a check of the paper's qualitative findings.
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -167,7 +166,7 @@ int run_experiment(const ExperimentCommand& cmd) {
 
     // The whole body.
     md << "### Whole body\n\n| configuration | method | spheres | mean f_i | coverage(0.5 %) | Hausdorff | "
-          "outside volume | IoU | fit time |\n|---|---|---|---|---|---|---|---|---|\n";
+          "outside volume | IoU | fit CPU time |\n|---|---|---|---|---|---|---|---|---|\n";
     struct Row {
       std::string name;
       FitMethod method;
@@ -187,9 +186,9 @@ int run_experiment(const ExperimentCommand& cmd) {
         o.body.max_overhang = 0.0f;
       }
       if (row.budget > 0 && row.budget < p.specs.size()) continue;
-      const auto t0 = std::chrono::steady_clock::now();
+      const Stopwatch clock;
       auto fit = fit_character(c, o);
-      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double seconds = clock.cpu();
       if (!fit) {
         std::fprintf(stderr, "spherig experiment: %s: %s\n", file.c_str(), fit.error().message.c_str());
         return 1;

@@ -1,6 +1,5 @@
 // `spherig fit FILE ... -o spheres.json`: the paper's sphere fit of every body region in the
 // bind pose, gaps closed, with the METRICS.md figures. JSON schema: docs/spheres.schema.json.
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -45,9 +44,8 @@ int run_fit(const FitCommand& cmd) {
   const Character& character = loaded.value();
   const bool tty = stderr_is_tty();
   if (tty) std::fprintf(stderr, "fitting %s ...\r", cmd.file.c_str());
-  const auto t0 = std::chrono::steady_clock::now();
+  const Stopwatch fit_clock;
   auto fitted = fit_character(character, options.value());
-  const double fit_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!fitted) {
     std::fprintf(stderr, "spherig fit: %s: %s\n", cmd.file.c_str(), fitted.error().message.c_str());
     return 1;
@@ -133,16 +131,15 @@ int run_fit(const FitCommand& cmd) {
   std::printf("  spheres: %zu (%u from levels, %u of them trimmed, %u dropped; %u gap spheres; %u removed for the budget)\n",
               set.spheres.size(), fit.body.level_spheres, fit.body.trimmed, fit.body.dropped, fit.body.gap_spheres,
               fit.body.removed_for_budget);
-  std::printf("  fit %.3f s\n", fit_seconds);
+  std::printf("  fit %.3f s (CPU %.3f s)\n", fit_clock.wall(), fit_clock.cpu());
 
   nlohmann::json metrics;
   metrics["sphere_count"] = set.spheres.size();
   metrics["seed_error"] = {{"F", f_sum}, {"mean_f", f_count ? f_sum / f_count : 0.0}, {"min_f", f_count ? f_min : 0.0}};
   if (cmd.metrics && !plain.empty()) {
     if (tty) std::fprintf(stderr, "measuring (METRICS.md) ...\r");
-    const auto t1 = std::chrono::steady_clock::now();
+    const Stopwatch metric_clock;
     auto m = evaluate_sphere_set(mesh, plain, diag);
-    const double metric_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     if (!m) {
       std::fprintf(stderr, "spherig fit: metrics: %s\n", m.error().message.c_str());
       return 1;
@@ -173,8 +170,8 @@ int run_fit(const FitCommand& cmd) {
       std::printf("  outside volume %.1f %%, covered volume %.1f %%, IoU %.1f %%\n", 100 * r.volume->outside,
                   100 * r.volume->covered, 100 * r.volume->iou);
     }
-    std::printf("  mean f_i %.3f %% D, F = %.4g; metrics %.2f s\n", 100.0 * (f_count ? f_sum / f_count : 0.0) / diag,
-                f_sum, metric_seconds);
+    std::printf("  mean f_i %.3f %% D, F = %.4g; metrics CPU %.2f s\n", 100.0 * (f_count ? f_sum / f_count : 0.0) / diag,
+                f_sum, metric_clock.cpu());
   }
   doc["metrics"] = metrics;
 
