@@ -128,15 +128,7 @@ void sort_spheres(std::span<const RegionFitSpec> regions, SphereSet& set) {
     return std::tuple(rank_of_label[s.region], level, s.arc);
   };
   std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return key(a) < key(b); });
-  SphereSet sorted;
-  for (uint32_t k : order) {
-    FittedSphere fs = set.spheres[k];
-    const auto points = set.contacts_of(k);
-    fs.first_contact = uint32_t(sorted.contacts.size());
-    sorted.contacts.insert(sorted.contacts.end(), points.begin(), points.end());
-    sorted.spheres.push_back(fs);
-  }
-  set = std::move(sorted);
+  set = set.select(order);
 }
 
 }  // namespace

@@ -252,16 +252,10 @@ uint32_t enforce_budget(const CoverageSamples& samples, float epsilon, uint32_t 
     if (!remove_weakest([](size_t) { return true; })) break;
   if (removed == 0) return 0;
 
-  SphereSet kept;
-  for (size_t k = 0; k < set.spheres.size(); ++k) {
-    if (!alive[k]) continue;
-    FittedSphere fs = set.spheres[k];
-    const auto points = set.contacts_of(k);
-    fs.first_contact = uint32_t(kept.contacts.size());
-    kept.contacts.insert(kept.contacts.end(), points.begin(), points.end());
-    kept.spheres.push_back(fs);
-  }
-  set = std::move(kept);
+  std::vector<uint32_t> kept;
+  for (uint32_t k = 0; k < set.spheres.size(); ++k)
+    if (alive[k]) kept.push_back(k);
+  set = set.select(kept);
   return removed;
 }
 

@@ -36,6 +36,20 @@ struct SphereSet {
   std::span<const SurfaceSample> contacts_of(size_t i) const {
     return std::span(contacts).subspan(spheres[i].first_contact, spheres[i].contact_count);
   }
+
+  // The spheres order[0], order[1], ... with their defining points, laid out afresh
+  // (indices may be left out; each must be < spheres.size()).
+  SphereSet select(std::span<const uint32_t> order) const {
+    SphereSet out;
+    for (uint32_t k : order) {
+      FittedSphere fs = spheres[k];
+      const auto points = contacts_of(k);
+      fs.first_contact = uint32_t(out.contacts.size());
+      out.contacts.insert(out.contacts.end(), points.begin(), points.end());
+      out.spheres.push_back(fs);
+    }
+    return out;
+  }
 };
 
 }  // namespace spherig
