@@ -6,6 +6,8 @@ add_library(spherig_skinning
   src/skinning.cpp
   src/transform.cpp
   src/character_fit.cpp
+  src/character_refit.cpp
+  src/sphere_file.cpp
 )
 target_include_directories(spherig_skinning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(spherig_skinning

@@ -1,8 +1,10 @@
 // `spherig fit FILE ... -o spheres.json`: the paper's sphere fit of every body region in the
-// bind pose, gaps closed, with the METRICS.md figures. JSON schema: docs/spheres.schema.json.
+// bind pose, gaps closed, with the METRICS.md figures, and the binary binding beside it.
+// File formats: docs/refit.md.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -15,6 +17,8 @@
 #include "spherig/character_fit.h"
 #include "spherig/gltf_loader.h"
 #include "spherig/metrics.h"
+#include "spherig/sphere_binding.h"
+#include "spherig/sphere_file.h"
 #include "spherig/sphere_fit.h"
 
 namespace spherig::cli {
@@ -23,13 +27,25 @@ namespace {
 struct FitCommand {
   std::string file;
   std::string output;
+  std::string binding;
   FitArguments fit;
   bool metrics = true;
 };
 
-const char* method_name(FitMethod m) { return m == FitMethod::kM1 ? "m1" : m == FitMethod::kM2 ? "m2" : "m1a"; }
-
 nlohmann::json vec(const glm::vec3& v) { return {v.x, v.y, v.z}; }
+
+// spheres.json -> spheres.sphb (any other name: NAME.sphb).
+std::string default_binding_path(const std::string& output) {
+  std::filesystem::path p(output);
+  p.replace_extension(".sphb");
+  return p.string();
+}
+
+// `path` as the sphere file names it: relative to the sphere file's directory.
+std::string relative_to(const std::string& path, const std::string& sphere_file) {
+  const std::filesystem::path dir = std::filesystem::absolute(sphere_file).parent_path();
+  return std::filesystem::absolute(path).lexically_relative(dir).string();
+}
 
 int run_fit(const FitCommand& cmd) {
   auto options = parse_fit_arguments(cmd.fit);
@@ -57,13 +73,11 @@ int run_fit(const FitCommand& cmd) {
   const SphereSet& set = fit.body.set;
   const float diag = fit.body.diagonal;
 
-  nlohmann::json doc;
-  doc["version"] = 1;
-  doc["generator"] = "spherig fit";
-  doc["source"] = cmd.file;
-  doc["pose"] = "bind";
-  doc["space"] = "bind: the stored vertex positions, where every skinning matrix is identity";
-  doc["diagonal"] = diag;
+  // The runtime's part of the file (sphere_file.h), then the fit's parameters, reports and metrics.
+  const std::string binding_path = cmd.binding.empty() ? default_binding_path(cmd.output) : cmd.binding;
+  SphereFile core = sphere_file_from_fit(character, fit, cmd.file);
+  core.binding_file = relative_to(binding_path, cmd.output);
+  nlohmann::json doc = nlohmann::json::parse(sphere_file_json(core));
   doc["parameters"] = fit_parameters_json(cmd.fit, options.value());
 
   std::vector<uint32_t> region_triangles(fit.regions.regions.size(), 0);
@@ -71,7 +85,6 @@ int run_fit(const FitCommand& cmd) {
   std::vector<double> region_f(fit.regions.regions.size(), 0.0);
   std::vector<uint32_t> region_points(fit.regions.regions.size(), 0);
 
-  nlohmann::json spheres = nlohmann::json::array();
   std::vector<Sphere> plain;
   double f_sum = 0.0, f_min = INFINITY;
   uint32_t f_count = 0;
@@ -80,12 +93,10 @@ int run_fit(const FitCommand& cmd) {
     const FittedSphere& fs = set.spheres[s];
     plain.push_back(fs.sphere);
     points.clear();
-    nlohmann::json contacts = nlohmann::json::array();
     for (const SurfaceSample& c : set.contacts_of(s)) {
       const glm::uvec3 t = mesh.triangles[c.triangle];
       points.push_back((1.0f - c.barycentric.x - c.barycentric.y) * mesh.positions[t.x] +
                        c.barycentric.x * mesh.positions[t.y] + c.barycentric.y * mesh.positions[t.z]);
-      contacts.push_back({c.triangle, c.barycentric.x, c.barycentric.y});
     }
     const SeedError f = seed_error(fs.sphere, points, {});
     f_sum += f.sum;
@@ -93,17 +104,8 @@ int run_fit(const FitCommand& cmd) {
     if (f.count > 0) f_min = std::min(f_min, f.min);
     region_f[fs.region] += f.sum;
     region_points[fs.region] += f.count;
-    spheres.push_back({{"center", vec(fs.sphere.center)},
-                       {"radius", fs.sphere.radius},
-                       {"region", fit.regions.regions[fs.region].name},
-                       {"joint", character.skeleton.nodes[fit.sphere_joint[s]].name},
-                       {"level", fs.level},
-                       {"arc", fs.arc},
-                       {"method", fs.level == kGapLevel ? "gap" : method_name(fs.method)},
-                       {"contacts", contacts},
-                       {"f", {{"sum", f.sum}, {"mean", f.mean}, {"min", f.min}}}});
+    doc["spheres"][s]["f"] = {{"sum", f.sum}, {"mean", f.mean}, {"min", f.min}};
   }
-  doc["spheres"] = spheres;
 
   nlohmann::json regions = nlohmann::json::array();
   std::printf("%s: %u triangles, %zu regions, D = %.4g (bind pose)\n", cmd.file.c_str(),
@@ -178,11 +180,22 @@ int run_fit(const FitCommand& cmd) {
   }
   doc["metrics"] = metrics;
 
+  auto binding = bind_spheres(mesh, set);
+  if (!binding) {
+    std::fprintf(stderr, "spherig fit: %s: %s\n", cmd.file.c_str(), binding.error().message.c_str());
+    return 1;
+  }
+  const std::vector<uint8_t> blob = serialize_binding(binding.value());
   std::string problem;
-  if (!write_atomically(cmd.output, doc.dump(1) + "\n", &problem)) {
+  // The binding first: a sphere file on disk always finds the binding it names.
+  if (!write_atomically(binding_path, std::string(blob.begin(), blob.end()), &problem) ||
+      !write_atomically(cmd.output, doc.dump(1) + "\n", &problem)) {
     std::fprintf(stderr, "spherig fit: %s\n", problem.c_str());
     return 1;
   }
+  std::printf("  wrote %s and %s (binding: %u vertices, %u points, %zu bytes)\n", cmd.output.c_str(),
+              binding_path.c_str(), uint32_t(binding.value().vertices.size()), binding.value().point_count(),
+              blob.size());
   return 0;
 }
 
@@ -195,6 +208,7 @@ void add_fit_command(CLI::App& app, int& exit_code) {
   add_fit_arguments(*cmd, c->fit);
   cmd->add_flag("!--no-metrics", c->metrics, "skip the METRICS.md figures");
   cmd->add_option("-o,--output", c->output, "output JSON file")->required();
+  cmd->add_option("--binding", c->binding, "binary binding file (default: the output with extension .sphb)");
   cmd->callback([c, &exit_code] { exit_code = run_fit(*c); });
 }
 
