@@ -5,6 +5,7 @@ add_executable(spherig
   spherig/cmd_pose.cpp
   spherig/cmd_fit.cpp
   spherig/cmd_regions.cpp
+  spherig/cmd_play.cpp
   spherig/fit_options.cpp
   spherig/cli_util.cpp
 )

@@ -15,6 +15,10 @@ void add_pose_command(CLI::App& app, int& exit_code);
 // Adds `spherig fit FILE [fit options] -o spheres.json`.
 void add_fit_command(CLI::App& app, int& exit_code);
 
+// Adds `spherig play FILE [--clip NAME|all] [--fps F] [--refit closed|ceres|rigid] [--spheres S]
+// -o frames.csv [--dump-spheres frames.jsonl]`.
+void add_play_command(CLI::App& app, int& exit_code);
+
 // Adds `spherig regions FILE`.
 void add_regions_command(CLI::App& app, int& exit_code);
 
