@@ -50,6 +50,8 @@ if(SPHERIG_TESTS)
       skinning/gltf_loader_test.cpp
       skinning/pose_sampler_test.cpp
       skinning/skinning_test.cpp
+      skinning/character_refit_test.cpp
+      skinning/sphere_file_test.cpp
       support/allocation_counter.cpp
     LIBS spherig_skinning spherig_core nlohmann_json::nlohmann_json)
   include(reference/threejs.cmake)
@@ -86,6 +88,41 @@ if(SPHERIG_TESTS)
       set_tests_properties(cli_info_broken_${stem} PROPERTIES WILL_FAIL TRUE)
     endforeach()
   endif()
+  # spherig fit writes spheres.json + spheres.sphb; spherig play loads them (or fits) and plays
+  # every clip at 10 fps (short), in each refit mode; bad inputs must fail with exit code 1.
+  set(play_out "${CMAKE_BINARY_DIR}/play")
+  file(MAKE_DIRECTORY "${play_out}")
+  add_test(NAME cli_fit_humanoid
+           COMMAND spherig fit "${SPHERIG_DATA_DIR}/humanoid.glb" --no-metrics -o "${play_out}/humanoid_spheres.json")
+  set_tests_properties(cli_fit_humanoid PROPERTIES FIXTURES_SETUP humanoid_spheres)
+  add_test(NAME cli_play_humanoid_closed
+           COMMAND spherig play "${SPHERIG_DATA_DIR}/humanoid.glb" --fps 10 --volume-every 10
+                   --spheres "${play_out}/humanoid_spheres.json" -o "${play_out}/humanoid_closed.csv"
+                   --dump-spheres "${play_out}/humanoid_closed.jsonl")
+  set_tests_properties(cli_play_humanoid_closed PROPERTIES FIXTURES_REQUIRED humanoid_spheres)
+  foreach(mode ceres rigid)
+    add_test(NAME cli_play_humanoid_${mode}
+             COMMAND spherig play "${SPHERIG_DATA_DIR}/humanoid.glb" --fps 10 --volume-every 0 --refit ${mode}
+                     --clip walk -o "${play_out}/humanoid_${mode}.csv")
+  endforeach()
+  add_test(NAME cli_play_bad_spheres_file
+           COMMAND spherig play "${SPHERIG_DATA_DIR}/humanoid.glb" --spheres "${play_out}/no_such_spheres.json"
+                   -o "${play_out}/never.csv")
+  add_test(NAME cli_play_bad_clip
+           COMMAND spherig play "${SPHERIG_DATA_DIR}/humanoid.glb" --clip no_such_clip -o "${play_out}/never.csv")
+  add_test(NAME cli_play_bad_fps COMMAND spherig play "${SPHERIG_DATA_DIR}/humanoid.glb" --fps 0 -o "${play_out}/never.csv")
+  set_tests_properties(cli_play_bad_spheres_file cli_play_bad_clip cli_play_bad_fps PROPERTIES WILL_FAIL TRUE)
+  if(EXISTS "${SPHERIG_SHARED_DATA_DIR}")
+    add_test(NAME cli_play_CesiumMan
+             COMMAND spherig play "${SPHERIG_SHARED_DATA_DIR}/CesiumMan/CesiumMan.glb" --fps 10 --volume-every 0
+                     -o "${play_out}/cesium_closed.csv")
+    # A sphere file of another character must be refused.
+    add_test(NAME cli_play_foreign_spheres
+             COMMAND spherig play "${SPHERIG_SHARED_DATA_DIR}/CesiumMan/CesiumMan.glb"
+                     --spheres "${play_out}/humanoid_spheres.json" -o "${play_out}/never.csv")
+    set_tests_properties(cli_play_foreign_spheres PROPERTIES WILL_FAIL TRUE FIXTURES_REQUIRED humanoid_spheres)
+  endif()
+
   # The default character and its generator (examples/make_humanoid).
   # One process: every case reads the same generated character, made once (several seconds).
   spherig_test(humanoid_tests ONE_PROCESS
