@@ -19,3 +19,9 @@ target_link_libraries(collision_benchmark PRIVATE spherig_core benchmark::benchm
 add_executable(refit_benchmark refit_benchmark.cpp)
 target_include_directories(refit_benchmark PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(refit_benchmark PRIVATE spherig_core Ceres::ceres benchmark::benchmark)
+
+# Whole-character per-frame update (closed form, Ceres, rigid) vs full-mesh LBS of the same frames.
+add_executable(refit_character_benchmark refit_character_benchmark.cpp)
+target_link_libraries(refit_character_benchmark PRIVATE spherig_skinning spherig_core benchmark::benchmark)
+target_compile_definitions(refit_character_benchmark PRIVATE SPHERIG_DATA_DIR="${SPHERIG_DATA_DIR}"
+                           SPHERIG_SHARED_DATA_DIR="${SPHERIG_SHARED_DATA_DIR}")
