@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The README's main command: set-up, build, and the main job on the project's own character:
-# what the file holds, its body regions, and the rest-pose sphere fit written to out/.
+# what the file holds, its body regions, the rest-pose sphere fit written to out/, and the
+# spheres refitted on every frame of every clip (short run: 10 fps).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -13,4 +14,6 @@ echo
 echo
 "$build_dir/examples/spherig" fit "$character" -o out/spheres.json
 echo
-echo "wrote out/spheres.json (schema: docs/spheres.schema.json)"
+"$build_dir/examples/spherig" play "$character" --spheres out/spheres.json --fps 10 -o out/frames.csv
+echo
+echo "wrote out/spheres.json, out/spheres.sphb and out/frames.csv (formats: docs/refit.md)"

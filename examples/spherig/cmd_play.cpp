@@ -267,12 +267,19 @@ int run_play(const PlayCommand& cmd) {
     return {};
   };
 
-  // The reference: the fitted spheres on the rest-pose mesh, whatever the mode (the goals compare to it).
+  // The reference: the fitted spheres carried to the rest pose by the closed form, whatever the
+  // mode (the goals compare to it). Bind space may differ from the rest pose's model space (e.g.
+  // CesiumMan's Z-up bind mesh under a Y-up scene), so the bind-space spheres are not it.
   {
     FrameRow row;
     row.clip = "rest";
-    if (Status m = meter.measure(refit.binding(), refit.binding().rest, rest_pose.skinning, cmd.volume_every > 0, row); !m)
-      return fail("rest pose: " + m.message());
+    CharacterRefitOptions closed = refit_options;
+    closed.mode = RefitMode::kClosed;
+    refit.set_options(closed);
+    Status s = refit.update(nullptr, 0.0f);
+    if (s) s = meter.measure(refit.binding(), refit.spheres(), rest_pose.skinning, cmd.volume_every > 0, row);
+    if (!s) return fail("rest pose: " + s.message());
+    refit.set_options(refit_options);
     rows.push_back(row);
   }
   for (const Clip* clip : clips) {
@@ -305,7 +312,7 @@ int run_play(const PlayCommand& cmd) {
   if (cmd.volume_every > 0)
     std::printf("outside volume on frames 0, %u, %u, ... of each clip (--volume-every %u)\n", cmd.volume_every,
                 2 * cmd.volume_every, cmd.volume_every);
-  std::printf("rest (the fitted spheres): coverage(0.5%%) %.2f %%, Hausdorff %.3f, overhang mean %.3f, mean f_i %.4f",
+  std::printf("rest pose (fitted spheres, closed form): coverage(0.5%%) %.2f %%, Hausdorff %.3f, overhang mean %.3f, mean f_i %.4f",
               rest.coverage[1], rest.hausdorff, rest.overhang_mean, rest.mean_f);
   if (rest.outside_volume >= 0) std::printf(", outside volume %.2f %%", rest.outside_volume);
   std::printf("\n");
