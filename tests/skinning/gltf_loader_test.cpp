@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/scratch_dir.h"
+
 #include "skinning/gltf_builder.h"
 #include "spherig/pose_sampler.h"
 #include "spherig/random.h"
@@ -27,7 +29,7 @@ using test::kU8;
 using test::two_joint_rig;
 
 fs::path scratch_dir(const std::string& name) {
-  const fs::path dir = fs::path(SPHERIG_BINARY_DIR) / "test_scratch" / "gltf_loader" / name;
+  const fs::path dir = test::scratch_dir("gltf_loader") / name;
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir;

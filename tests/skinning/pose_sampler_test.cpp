@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/scratch_dir.h"
+
 #include "support/allocation_counter.h"
 #include "skinning/gltf_builder.h"
 #include "spherig/gltf_loader.h"
@@ -151,8 +153,7 @@ TEST(Allocation, SamplingAndSkinningAllocateNothing) {
     ASSERT_TRUE(r.ok()) << r.error().message;
     c = std::move(r.value());
   } else {
-    const fs::path dir = fs::path(SPHERIG_BINARY_DIR) / "test_scratch" / "allocation";
-    fs::create_directories(dir);
+    const fs::path dir = test::scratch_dir("allocation");
     auto r = load_character(test::two_joint_rig().write_gltf(dir / "rig.gltf"));
     ASSERT_TRUE(r.ok()) << r.error().message;
     c = std::move(r.value());

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/scratch_dir.h"
+
 #include "skinning/gltf_builder.h"
 #include "spherig/gltf_loader.h"
 #include "spherig/pose_sampler.h"
@@ -18,8 +20,7 @@ namespace {
 namespace fs = std::filesystem;
 
 Character load_rig() {
-  const fs::path dir = fs::path(SPHERIG_BINARY_DIR) / "test_scratch" / "skinning";
-  fs::create_directories(dir);
+  const fs::path dir = test::scratch_dir("skinning");
   auto r = load_character(test::two_joint_rig().write_gltf(dir / "rig.gltf"));
   EXPECT_TRUE(r.ok()) << r.error().message;
   return r.ok() ? std::move(r.value()) : Character{};
