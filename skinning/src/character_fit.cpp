@@ -34,7 +34,7 @@ void character_regions(const Character& character, RegionMap& regions, std::vect
                                     character.weights, slot_node, regions);
 }
 
-Result<CharacterFit> fit_character(const Character& character, const CharacterFitOptions& options) {
+Result<CharacterFit> plan_character_fit(const Character& character, const CharacterFitOptions& options) {
   CharacterFit out;
   character_regions(character, out.regions, out.triangle_region);
   const auto joint_pos = bind_joint_positions(character);
@@ -66,12 +66,20 @@ Result<CharacterFit> fit_character(const Character& character, const CharacterFi
   for (const RegionFitSpec& s : out.specs)
     if (!region_tris[s.label].empty()) used.push_back(s);
   out.specs = std::move(used);
+  return out;
+}
 
+Result<CharacterFit> fit_character(const Character& character, const CharacterFitOptions& options) {
+  auto planned = plan_character_fit(character, options);
+  if (!planned) return planned.error();
+  CharacterFit out = std::move(planned).value();
+  const TriangleMesh& mesh = character.bind_mesh;
   auto body = fit_body(mesh, out.triangle_region, out.specs, options.body);
   if (!body) return body.error();
   out.body = std::move(body).value();
 
-  // Each sphere follows the joint with the most skin weight over its defining points.
+  // Each sphere follows the joint of its region with the most skin weight over its defining
+  // points (its region was chosen by the same weights, summed per region).
   const uint32_t k = character.influences_per_vertex;
   std::vector<float> score(character.skeleton.nodes.size());
   for (size_t s = 0; s < out.body.set.spheres.size(); ++s) {
@@ -85,6 +93,9 @@ Result<CharacterFit> fit_character(const Character& character, const CharacterFi
           score[character.slots[character.joints[at]].node] += bary[corner] * character.weights[at];
         }
     }
+    const uint32_t region = out.body.set.spheres[s].region;
+    for (size_t j = 0; j < score.size(); ++j)
+      if (out.regions.joint_region[j] != region) score[j] = -1.0f;
     out.sphere_joint.push_back(uint32_t(std::max_element(score.begin(), score.end()) - score.begin()));
   }
   return out;
