@@ -7,6 +7,7 @@ add_executable(spherig
   spherig/cmd_regions.cpp
   spherig/cmd_play.cpp
   spherig/cmd_experiment.cpp
+  spherig/cmd_bench.cpp
   spherig/fit_options.cpp
   spherig/cli_util.cpp
 )

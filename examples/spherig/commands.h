@@ -25,4 +25,8 @@ void add_regions_command(CLI::App& app, int& exit_code);
 // Adds `spherig experiment FILE... -o table.md`.
 void add_experiment_command(CLI::App& app, int& exit_code);
 
+// Adds `spherig bench self-collision FILE... [--clip NAME|all] [--fps F] [--spheres S]
+// [--refit closed|ceres|rigid] [--csv frames.csv] [--json]`.
+void add_bench_command(CLI::App& app, int& exit_code);
+
 }  // namespace spherig::cli

@@ -108,7 +108,7 @@ struct PairTest {
   const ExactContactQuery::Impl* m;
   const Region* a;
   const Region* b;
-  RegionPairContact* out;
+  ExactPairContact* out;
   bool first_only;
   bool done = false;
 
@@ -235,8 +235,8 @@ Status ExactContactQuery::update(std::span<const glm::vec3> positions) {
   return {};
 }
 
-Status ExactContactQuery::query(std::span<const RegionPair> pairs, std::span<RegionPairContact> out,
-                                ContactMode mode, ContactBroadPhase broad_phase) const {
+Status ExactContactQuery::query(std::span<const RegionPair> pairs, std::span<ExactPairContact> out,
+                                ExactContactMode mode, ContactBroadPhase broad_phase) const {
   const Impl& m = *impl_;
   if (out.size() != pairs.size())
     return Error{"exact contact: " + std::to_string(out.size()) + " outputs for " + std::to_string(pairs.size()) + " pairs"};
@@ -245,10 +245,10 @@ Status ExactContactQuery::query(std::span<const RegionPair> pairs, std::span<Reg
       return Error{"exact contact: pairs[" + std::to_string(i) + "] tests region " + std::to_string(pairs[i].a) +
                    " against itself"};
   for (size_t i = 0; i < pairs.size(); ++i) {
-    out[i] = RegionPairContact{};
+    out[i] = ExactPairContact{};
     const size_t ia = m.region_index(pairs[i].a), ib = m.region_index(pairs[i].b);
     if (ia == m.labels.size() || ib == m.labels.size()) continue;
-    PairTest test{&m, &m.regions[ia], &m.regions[ib], &out[i], mode == ContactMode::kFirst};
+    PairTest test{&m, &m.regions[ia], &m.regions[ib], &out[i], mode == ExactContactMode::kFirst};
     if (broad_phase == ContactBroadPhase::kEmbreeCollide) {
       rtcCollide(test.a->scene, test.b->scene, on_collide, &test);
     } else {

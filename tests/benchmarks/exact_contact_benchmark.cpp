@@ -68,9 +68,9 @@ const Elbow& elbow() {
   return e;
 }
 
-uint64_t hash_contacts(const std::vector<RegionPairContact>& per_frame) {
+uint64_t hash_contacts(const std::vector<ExactPairContact>& per_frame) {
   uint64_t h = 1469598103934665603ull;
-  for (const RegionPairContact& c : per_frame)
+  for (const ExactPairContact& c : per_frame)
     for (uint64_t w : {uint64_t(c.contact), uint64_t(c.intersecting_pairs), uint64_t(c.close_pairs),
                        std::bit_cast<uint64_t>(c.min_distance)})
       h = (h ^ w) * 1099511628211ull;
@@ -83,7 +83,7 @@ std::map<std::string, uint64_t>& hashes() {
   return h;
 }
 
-void BM_Frame(benchmark::State& state, ContactBroadPhase broad, ContactMode mode, bool update_only) {
+void BM_Frame(benchmark::State& state, ContactBroadPhase broad, ExactContactMode mode, bool update_only) {
   const Elbow& e = elbow();
   auto created = ExactContactQuery::create(e.mesh, e.labels, e.tau);
   if (!created.ok()) {
@@ -92,7 +92,7 @@ void BM_Frame(benchmark::State& state, ContactBroadPhase broad, ContactMode mode
   }
   ExactContactQuery& q = created.value();
   const RegionPair pair{0, 1};
-  std::vector<RegionPairContact> last(kFrames);
+  std::vector<ExactPairContact> last(kFrames);
   int frame = 0, contacts = 0;
   for (auto _ : state) {
     if (!q.update(e.frames[frame]).ok()) std::abort();
@@ -105,11 +105,11 @@ void BM_Frame(benchmark::State& state, ContactBroadPhase broad, ContactMode mode
   state.SetItemsProcessed(int64_t(state.iterations()));
   state.counters["triangles_per_region"] = double(e.mesh.triangles.size()) / 2;
   state.counters["contact_frames"] = benchmark::Counter(double(contacts), benchmark::Counter::kAvgIterations);
-  if (!update_only && state.iterations() >= kFrames && mode == ContactMode::kFull) {
+  if (!update_only && state.iterations() >= kFrames && mode == ExactContactMode::kFull) {
     const uint64_t h = hash_contacts(last);
     hashes()[broad == ContactBroadPhase::kEmbreeCollide ? "embree" : "boxes"] = h;
     uint32_t pairs = 0, lo = UINT32_MAX, hi = 0, crossing = 0;
-    for (const RegionPairContact& c : last) {
+    for (const ExactPairContact& c : last) {
       const uint32_t n = c.intersecting_pairs + c.close_pairs;
       pairs += n;
       lo = std::min(lo, n);
@@ -122,13 +122,13 @@ void BM_Frame(benchmark::State& state, ContactBroadPhase broad, ContactMode mode
   }
 }
 
-BENCHMARK_CAPTURE(BM_Frame, embree_collide, ContactBroadPhase::kEmbreeCollide, ContactMode::kFull, false)
+BENCHMARK_CAPTURE(BM_Frame, embree_collide, ContactBroadPhase::kEmbreeCollide, ExactContactMode::kFull, false)
     ->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK_CAPTURE(BM_Frame, embree_collide_first, ContactBroadPhase::kEmbreeCollide, ContactMode::kFirst, false)
+BENCHMARK_CAPTURE(BM_Frame, embree_collide_first, ContactBroadPhase::kEmbreeCollide, ExactContactMode::kFirst, false)
     ->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK_CAPTURE(BM_Frame, update_only, ContactBroadPhase::kEmbreeCollide, ContactMode::kFull, true)
+BENCHMARK_CAPTURE(BM_Frame, update_only, ContactBroadPhase::kEmbreeCollide, ExactContactMode::kFull, true)
     ->Unit(benchmark::kMillisecond)->MinTime(2.0);
-BENCHMARK_CAPTURE(BM_Frame, box_all_pairs, ContactBroadPhase::kBoxAllPairs, ContactMode::kFull, false)
+BENCHMARK_CAPTURE(BM_Frame, box_all_pairs, ContactBroadPhase::kBoxAllPairs, ExactContactMode::kFull, false)
     ->Unit(benchmark::kMillisecond)->Iterations(kFrames);
 
 // Remembers the CPU time per iteration (single-threaded work; robust on a shared machine).

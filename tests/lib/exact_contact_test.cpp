@@ -28,21 +28,21 @@ Labelled two_bodies(const TriangleMesh& a, const TriangleMesh& b) {
   return l;
 }
 
-RegionPairContact query_one(const Labelled& l, float tau, uint32_t a = 0, uint32_t b = 1,
+ExactPairContact query_one(const Labelled& l, float tau, uint32_t a = 0, uint32_t b = 1,
                             ContactBroadPhase broad = ContactBroadPhase::kEmbreeCollide) {
   auto q = ExactContactQuery::create(l.mesh, l.labels, tau);
   EXPECT_TRUE(q.ok()) << (q.ok() ? "" : q.error().message);
-  RegionPairContact out;
+  ExactPairContact out;
   const RegionPair pair{a, b};
-  EXPECT_TRUE(q.value().query({&pair, 1}, {&out, 1}, ContactMode::kFull, broad).ok());
+  EXPECT_TRUE(q.value().query({&pair, 1}, {&out, 1}, ExactContactMode::kFull, broad).ok());
   return out;
 }
 
 // The reference: every triangle pair of the two regions, no culling; pairs with a common
 // vertex position are skipped (the same as welding bit-identical positions).
-RegionPairContact brute_force(const std::vector<glm::vec3>& pos, const std::vector<glm::uvec3>& tris,
+ExactPairContact brute_force(const std::vector<glm::vec3>& pos, const std::vector<glm::uvec3>& tris,
                               const std::vector<uint32_t>& labels, uint32_t a, uint32_t b, float tau) {
-  RegionPairContact r;
+  ExactPairContact r;
   for (size_t i = 0; i < tris.size(); ++i) {
     if (labels[i] != a) continue;
     for (size_t j = 0; j < tris.size(); ++j) {
@@ -69,7 +69,7 @@ RegionPairContact brute_force(const std::vector<glm::vec3>& pos, const std::vect
   return r;
 }
 
-void expect_same(const RegionPairContact& got, const RegionPairContact& want) {
+void expect_same(const ExactPairContact& got, const ExactPairContact& want) {
   EXPECT_EQ(got.contact, want.contact);
   EXPECT_EQ(got.intersecting_pairs, want.intersecting_pairs);
   EXPECT_EQ(got.close_pairs, want.close_pairs);
@@ -81,7 +81,7 @@ TEST(ExactContactQuery, BoxesAtKnownGapsTouchIffGapWithinThreshold) {
   for (const float gap : {0.02f, 0.07f, 0.13f, 0.5f}) {
     const Labelled l = two_bodies(test::box({0, 0, 0}, {1, 1, 1}), test::box({1 + gap, 0.2f, 0.3f}, {2, 0.9f, 0.8f}));
     for (const auto broad : {ContactBroadPhase::kEmbreeCollide, ContactBroadPhase::kBoxAllPairs}) {
-      const RegionPairContact c = query_one(l, tau, 0, 1, broad);
+      const ExactPairContact c = query_one(l, tau, 0, 1, broad);
       EXPECT_EQ(c.contact, gap <= tau) << gap;
       EXPECT_EQ(c.intersecting_pairs, 0u);
       EXPECT_FALSE(c.penetrating());
@@ -102,7 +102,7 @@ TEST(ExactContactQuery, TetrahedronVertexAboveFaceAtKnownDistance) {
     TriangleMesh tet;
     tet.positions = {{0.5f, 0.5f, 1 + h}, {0.0f, 0.2f, 2.0f}, {1.0f, 0.2f, 2.0f}, {0.5f, 1.0f, 2.0f}};
     tet.triangles = {{0, 2, 1}, {0, 3, 2}, {0, 1, 3}, {1, 2, 3}};
-    const RegionPairContact c = query_one(two_bodies(test::box({0, 0, 0}, {1, 1, 1}), tet), tau);
+    const ExactPairContact c = query_one(two_bodies(test::box({0, 0, 0}, {1, 1, 1}), tet), tau);
     EXPECT_EQ(c.contact, h <= tau);
     if (h <= tau) {
       EXPECT_NEAR(c.min_distance, double((1 + h) - 1.0f), 1e-7);
@@ -111,19 +111,19 @@ TEST(ExactContactQuery, TetrahedronVertexAboveFaceAtKnownDistance) {
 }
 
 TEST(ExactContactQuery, InterpenetratingBoxesIntersect) {
-  const RegionPairContact c = query_one(two_bodies(test::box({0, 0, 0}, {1, 1, 1}), test::box({0.5f, 0.5f, 0.5f}, {2, 2, 2})), 0.01f);
+  const ExactPairContact c = query_one(two_bodies(test::box({0, 0, 0}, {1, 1, 1}), test::box({0.5f, 0.5f, 0.5f}, {2, 2, 2})), 0.01f);
   EXPECT_TRUE(c.contact);
   EXPECT_TRUE(c.penetrating());
   EXPECT_GT(c.intersecting_pairs, 0u);
   EXPECT_EQ(c.min_distance, 0.0);
   // The answer does not depend on which region is first.
-  const RegionPairContact d = query_one(two_bodies(test::box({0, 0, 0}, {1, 1, 1}), test::box({0.5f, 0.5f, 0.5f}, {2, 2, 2})), 0.01f, 1, 0);
+  const ExactPairContact d = query_one(two_bodies(test::box({0, 0, 0}, {1, 1, 1}), test::box({0.5f, 0.5f, 0.5f}, {2, 2, 2})), 0.01f, 1, 0);
   expect_same(d, c);
 }
 
 TEST(ExactContactQuery, NestedBodyApartFromTheSurfaceIsNoContact) {
   // Contact is between surfaces: a small box deep inside a big one touches nothing.
-  const RegionPairContact c = query_one(two_bodies(test::box({0, 0, 0}, {4, 4, 4}), test::box({1, 1, 1}, {2, 2, 2})), 0.1f);
+  const ExactPairContact c = query_one(two_bodies(test::box({0, 0, 0}, {4, 4, 4}), test::box({1, 1, 1}, {2, 2, 2})), 0.1f);
   EXPECT_FALSE(c.contact);
 }
 
@@ -152,7 +152,7 @@ TEST(ExactContactQuery, FoldedStripAcrossASharedSeamIsNoContact) {
   add_half(1.0f, 1);
   const float tau = 0.05f;
   const Labelled l{m, labels};
-  const RegionPairContact got = query_one(l, tau);
+  const ExactPairContact got = query_one(l, tau);
   EXPECT_FALSE(got.contact);
   expect_same(got, brute_force(m.positions, m.triangles, labels, 0, 1, tau));
   // Without the exclusion they would touch: some cross-seam pair meets.
@@ -194,12 +194,12 @@ TEST(ExactContactQuery, EqualsBruteForceOnNoisySpheresAtManyOffsets) {
     const Labelled l = noisy_spheres(1.6f + 0.05f * float(k), 100 + k);
     auto q = ExactContactQuery::create(l.mesh, l.labels, tau);
     ASSERT_TRUE(q.ok());
-    std::vector<RegionPairContact> full(kSpherePairs.size()), boxes(kSpherePairs.size()), first(kSpherePairs.size());
+    std::vector<ExactPairContact> full(kSpherePairs.size()), boxes(kSpherePairs.size()), first(kSpherePairs.size());
     ASSERT_TRUE(q.value().query(kSpherePairs, full).ok());
-    ASSERT_TRUE(q.value().query(kSpherePairs, boxes, ContactMode::kFull, ContactBroadPhase::kBoxAllPairs).ok());
-    ASSERT_TRUE(q.value().query(kSpherePairs, first, ContactMode::kFirst).ok());
+    ASSERT_TRUE(q.value().query(kSpherePairs, boxes, ExactContactMode::kFull, ContactBroadPhase::kBoxAllPairs).ok());
+    ASSERT_TRUE(q.value().query(kSpherePairs, first, ExactContactMode::kFirst).ok());
     for (size_t i = 0; i < kSpherePairs.size(); ++i) {
-      const RegionPairContact want = brute_force(l.mesh.positions, l.mesh.triangles, l.labels,
+      const ExactPairContact want = brute_force(l.mesh.positions, l.mesh.triangles, l.labels,
                                                  kSpherePairs[i].a, kSpherePairs[i].b, tau);
       expect_same(full[i], want);
       expect_same(boxes[i], want);
@@ -223,7 +223,7 @@ TEST(ExactContactQuery, UpdateGivesTheBruteForceAnswerForTheNewPositions) {
   ExactContactQuery& q = created.value();
   const uint32_t first_b = 320;  // first vertex of the second sphere
   std::vector<glm::vec3> pos = l.mesh.positions;
-  std::vector<RegionPairContact> out(kSpherePairs.size());
+  std::vector<ExactPairContact> out(kSpherePairs.size());
   Random rng(9);
   for (int frame = 0; frame < 8; ++frame) {
     // Move the second sphere in and out along x and jitter every vertex.
@@ -246,7 +246,7 @@ TEST(ExactContactQuery, DeterministicAcrossInstancesAndRepeats) {
   auto q1 = ExactContactQuery::create(l.mesh, l.labels, 0.03f);
   auto q2 = ExactContactQuery::create(l.mesh, l.labels, 0.03f);
   ASSERT_TRUE(q1.ok() && q2.ok());
-  std::vector<RegionPairContact> a(kSpherePairs.size()), b(kSpherePairs.size()), c(kSpherePairs.size());
+  std::vector<ExactPairContact> a(kSpherePairs.size()), b(kSpherePairs.size()), c(kSpherePairs.size());
   ASSERT_TRUE(q1.value().query(kSpherePairs, a).ok());
   ASSERT_TRUE(q2.value().query(kSpherePairs, b).ok());
   ASSERT_TRUE(q1.value().query(kSpherePairs, c).ok());
@@ -258,7 +258,7 @@ TEST(ExactContactQuery, DeterministicAcrossInstancesAndRepeats) {
 
 TEST(ExactContactQuery, UnknownLabelIsNoContact) {
   const Labelled l = two_bodies(test::box({0, 0, 0}, {1, 1, 1}), test::box({0.5f, 0.5f, 0.5f}, {2, 2, 2}));
-  const RegionPairContact c = query_one(l, 0.1f, 0, 7);
+  const ExactPairContact c = query_one(l, 0.1f, 0, 7);
   EXPECT_FALSE(c.contact);
   EXPECT_EQ(c.min_distance, kInf);
 }
@@ -284,7 +284,7 @@ TEST(ExactContactQuery, RejectsBadInput) {
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message().find("positions[1]"), std::string::npos);
   const RegionPair same{1, 1}, fine{0, 1};
-  RegionPairContact out[2];
+  ExactPairContact out[2];
   EXPECT_FALSE(q.value().query({&same, 1}, {out, 1}).ok());
   EXPECT_FALSE(q.value().query({&fine, 1}, {out, 2}).ok());
   // The failed update kept the previous frame.

@@ -19,19 +19,14 @@
 
 #include <glm/vec3.hpp>
 
+#include "spherig/collision_filter.h"  // RegionPair: two different labels (order irrelevant)
 #include "spherig/mesh.h"
 #include "spherig/result.h"
 
 namespace spherig {
 
-// Two different region labels to test against each other (order is irrelevant).
-struct RegionPair {
-  uint32_t a = 0;
-  uint32_t b = 0;
-};
-
 // What query() found for one region pair.
-struct RegionPairContact {
+struct ExactPairContact {
   bool contact = false;           // intersecting_pairs + close_pairs > 0
   uint32_t intersecting_pairs = 0;  // triangle pairs with a common point (exact test)
   uint32_t close_pairs = 0;         // triangle pairs apart but at distance <= τ
@@ -43,7 +38,7 @@ struct RegionPairContact {
   bool penetrating() const { return intersecting_pairs > 0; }
 };
 
-enum class ContactMode {
+enum class ExactContactMode {
   kFull,   // every triangle pair counted, min_distance exact
   kFirst,  // stops testing at the first contact: `contact` exact, counts and min_distance partial
 };
@@ -77,8 +72,8 @@ class ExactContactQuery {
   // Fills out[i] for pairs[i]; out.size() must equal pairs.size(). A label without triangles
   // gives no contact. Errors: size mismatch, a pair with a == b. Allocates nothing of its own.
   // Runs on the calling thread (Embree device "threads=1").
-  Status query(std::span<const RegionPair> pairs, std::span<RegionPairContact> out,
-               ContactMode mode = ContactMode::kFull,
+  Status query(std::span<const RegionPair> pairs, std::span<ExactPairContact> out,
+               ExactContactMode mode = ExactContactMode::kFull,
                ContactBroadPhase broad_phase = ContactBroadPhase::kEmbreeCollide) const;
 
   // τ as given to create().

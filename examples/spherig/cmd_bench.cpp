@@ -1,0 +1,369 @@
+// `spherig bench self-collision FILE... [--clip NAME|all] [--fps 30] [--spheres spheres.json]
+// [--refit closed|ceres|rigid] [--csv frames.csv] [--json]`: plays every clip, answers
+// self-collision on the refitted spheres and on the fully skinned mesh (the exact ground truth,
+// METRICS.md "Self-collision against exact ground truth", self_collision.h) and prints per
+// character and clip precision, recall, F1 over the items (frame, region pair), the worst miss,
+// and the speed of both sides measured in the same run (steady_clock, docs/self_collision.md).
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_util.h"
+#include "commands.h"
+#include "fit_options.h"
+#include "spherig/character_fit.h"
+#include "spherig/character_refit.h"
+#include "spherig/gltf_loader.h"
+#include "spherig/pose_sampler.h"
+#include "spherig/self_collision.h"
+#include "spherig/sphere_file.h"
+
+namespace spherig::cli {
+namespace {
+
+constexpr const char* kBaseline = "Embree 3 rtcCollide + exact triangle tests";
+
+struct BenchCommand {
+  std::vector<std::string> files;
+  std::string clip = "all";
+  double fps = 30.0;
+  std::string refit = "closed";
+  std::string spheres;
+  uint32_t hops = kDefaultFilterHops;
+  std::vector<std::string> include, exclude;
+  double margin = 0.0;
+  uint32_t repeat = 100;
+  std::string csv;
+  bool json = false;
+  FitArguments fit;
+};
+
+// A missed exact contact: the worst is the one with the most intersecting triangle pairs, then
+// the smallest distance.
+struct Miss {
+  bool any = false;
+  uint32_t frame = 0;
+  float t = 0.0f;
+  RegionPair pair;
+  uint32_t intersecting = 0, close = 0;
+  double min_distance = 0.0;  // model units
+  bool worse_than(const Miss& o) const {
+    if (!o.any) return true;
+    if (intersecting != o.intersecting) return intersecting > o.intersecting;
+    return min_distance < o.min_distance;
+  }
+};
+
+// Sums over one clip (seconds are sums over frames; divide by frames for means).
+struct ClipTally {
+  std::string name;
+  uint32_t frames = 0;
+  ItemCounts items;
+  Miss worst;
+  std::vector<ItemCounts> by_pair;  // per filter pair (SelfCollision::pairs order)
+  double refit_s = 0, sphere_query_s = 0, pose_s = 0, mesh_s = 0, exact_query_s = 0, exact_full_s = 0;
+  void add(const ClipTally& o) {
+    frames += o.frames;
+    items.add(o.items);
+    by_pair.resize(o.by_pair.size());
+    for (size_t i = 0; i < o.by_pair.size(); ++i) by_pair[i].add(o.by_pair[i]);
+    if (o.worst.any && o.worst.worse_than(worst)) worst = o.worst;
+    refit_s += o.refit_s, sphere_query_s += o.sphere_query_s, pose_s += o.pose_s, mesh_s += o.mesh_s;
+    exact_query_s += o.exact_query_s, exact_full_s += o.exact_full_s;
+  }
+  double mean(double sum) const { return frames ? sum / frames : 0.0; }
+  double sphere_path_s() const { return mean(refit_s + sphere_query_s); }
+  double exact_path_s() const { return mean(pose_s + mesh_s + exact_query_s); }
+  double speed_ratio() const { return sphere_query_s > 0 ? exact_query_s / sphere_query_s : 0.0; }
+  double path_ratio() const { return sphere_path_s() > 0 ? exact_path_s() / sphere_path_s() : 0.0; }
+};
+
+int fail(const std::string& message) {
+  std::fprintf(stderr, "spherig bench self-collision: %s\n", message.c_str());
+  return 1;
+}
+
+std::string pair_name(const RegionMap& regions, const RegionPair& p) {
+  return regions.regions[p.a].name + ":" + regions.regions[p.b].name;
+}
+
+std::string format_time(double s) {
+  char buf[32];
+  if (s < 1e-3) std::snprintf(buf, sizeof buf, "%.3g us", s * 1e6);
+  else std::snprintf(buf, sizeof buf, "%.3g ms", s * 1e3);
+  return buf;
+}
+
+nlohmann::json tally_json(const std::string& file, const ClipTally& c, const RegionMap& regions, float diagonal) {
+  nlohmann::json j = {{"character", file},
+                      {"clip", c.name},
+                      {"frames", c.frames},
+                      {"items", c.items.items},
+                      {"tp", c.items.tp},
+                      {"fp", c.items.fp},
+                      {"fn", c.items.fn},
+                      {"precision", c.items.precision()},
+                      {"recall", c.items.recall()},
+                      {"f1", c.items.f1()},
+                      {"sphere_query_s", c.mean(c.sphere_query_s)},
+                      {"exact_query_s", c.mean(c.exact_query_s)},
+                      {"exact_full_query_s", c.mean(c.exact_full_s)},
+                      {"speed_ratio", c.speed_ratio()},
+                      {"sphere_path_s", c.sphere_path_s()},
+                      {"exact_path_s", c.exact_path_s()},
+                      {"path_ratio", c.path_ratio()},
+                      {"baseline", kBaseline}};
+  if (c.worst.any)
+    j["worst_miss"] = {{"frame", c.worst.frame},
+                       {"t", c.worst.t},
+                       {"pair", pair_name(regions, c.worst.pair)},
+                       {"intersecting_pairs", c.worst.intersecting},
+                       {"close_pairs", c.worst.close},
+                       {"min_distance_percent_d", 100.0 * c.worst.min_distance / diagonal}};
+  else
+    j["worst_miss"] = nullptr;
+  return j;
+}
+
+void print_tally(const ClipTally& c, const RegionMap& regions, std::span<const RegionPair> pairs, float diagonal) {
+  const ItemCounts& n = c.items;
+  std::printf("%s (%u frames, %llu items): exact contacts %llu, sphere contacts %llu (tp %llu, fp %llu, fn %llu)\n",
+              c.name.c_str(), c.frames, (unsigned long long)n.items, (unsigned long long)(n.tp + n.fn),
+              (unsigned long long)(n.tp + n.fp), (unsigned long long)n.tp, (unsigned long long)n.fp,
+              (unsigned long long)n.fn);
+  std::printf("  precision %.4f, recall %.4f, F1 %.4f\n", n.precision(), n.recall(), n.f1());
+  std::string errors;
+  for (size_t i = 0; i < c.by_pair.size(); ++i) {
+    const ItemCounts& p = c.by_pair[i];
+    if (p.fp + p.fn == 0) continue;
+    errors += (errors.empty() ? "" : ", ") + pair_name(regions, pairs[i]) + " (tp " + std::to_string(p.tp) + " fp " +
+              std::to_string(p.fp) + " fn " + std::to_string(p.fn) + ")";
+  }
+  if (!errors.empty()) std::printf("  errors by pair: %s\n", errors.c_str());
+  if (c.worst.any)
+    std::printf("  worst miss: %s at frame %u (t %.4g): %u intersecting + %u close triangle pairs, min distance %.3f %% D\n",
+                pair_name(regions, c.worst.pair).c_str(), c.worst.frame, double(c.worst.t), c.worst.intersecting,
+                c.worst.close, 100.0 * c.worst.min_distance / diagonal);
+  else
+    std::printf("  worst miss: none\n");
+  const double ratio = c.speed_ratio(), path = c.path_ratio();
+  std::printf("  query: spheres %s, exact %s (full counts %s): exact/sphere %.0fx  [goal >= 500x: %s]\n",
+              format_time(c.mean(c.sphere_query_s)).c_str(), format_time(c.mean(c.exact_query_s)).c_str(),
+              format_time(c.mean(c.exact_full_s)).c_str(), ratio, ratio >= 500.0 ? "met" : "MISSED");
+  std::printf("  whole path: spheres %s (pose + subset skinning + refit %s, query %s) vs exact %s (pose %s, full "
+              "skinning + BVH refit %s, query %s): %.1fx  [goal >= 20x: %s]\n",
+              format_time(c.sphere_path_s()).c_str(), format_time(c.mean(c.refit_s)).c_str(),
+              format_time(c.mean(c.sphere_query_s)).c_str(), format_time(c.exact_path_s()).c_str(),
+              format_time(c.mean(c.pose_s)).c_str(), format_time(c.mean(c.mesh_s)).c_str(),
+              format_time(c.mean(c.exact_query_s)).c_str(), path, path >= 20.0 ? "met" : "MISSED");
+}
+
+// Benchmarks one character; appends CSV rows. Returns the exit code.
+int bench_file(const BenchCommand& cmd, const std::string& file, const CharacterRefitOptions& refit_template,
+               const CharacterFitOptions& fit_options, std::string& csv) {
+  auto loaded = load_character(file);
+  if (!loaded) return fail(loaded.error().message);
+  const Character& character = loaded.value();
+  std::vector<const Clip*> clips;
+  if (cmd.clip == "all") {
+    for (const Clip& c : character.clips) clips.push_back(&c);
+  } else if (const Clip* c = find_clip(character, cmd.clip)) {
+    clips.push_back(c);
+  } else {
+    return fail(file + ": no clip named or numbered \"" + cmd.clip + "\" (" + std::to_string(character.clips.size()) +
+                " clips)");
+  }
+  if (clips.empty()) return fail(file + ": has no clips to play");
+
+  // Regions, triangle labels, spheres with their regions and joints: fitted now or from a file.
+  RegionMap regions;
+  std::vector<uint32_t> triangle_region, sphere_region, sphere_joint;
+  SphereBinding binding;
+  if (!cmd.spheres.empty()) {
+    auto s = load_spheres(cmd.spheres, character);
+    if (!s) return fail(s.error().message);
+    character_regions(character, regions, triangle_region);
+    std::vector<uint32_t> file_regions;
+    for (const FittedSphere& fs : s.value().file.set.spheres) file_regions.push_back(fs.region);
+    auto mapped = map_sphere_regions(file_regions, s.value().file.region_names, regions);
+    if (!mapped) return fail(cmd.spheres + ": " + mapped.error().message);
+    sphere_region = std::move(mapped).value();
+    binding = std::move(s.value().binding);
+    sphere_joint = std::move(s.value().sphere_joint);
+  } else {
+    auto fitted = fit_character(character, fit_options);
+    if (!fitted) return fail(file + ": " + fitted.error().message);
+    CharacterFit& fit = fitted.value();
+    auto b = bind_spheres(character.bind_mesh, fit.body.set);
+    if (!b) return fail(file + ": " + b.error().message);
+    binding = std::move(b).value();
+    for (const FittedSphere& fs : fit.body.set.spheres) sphere_region.push_back(fs.region);
+    sphere_joint = fit.sphere_joint;
+    regions = std::move(fit.regions);
+    triangle_region = std::move(fit.triangle_region);
+  }
+
+  SelfCollisionOptions options;
+  options.hops = cmd.hops;
+  options.include = cmd.include;
+  options.exclude = cmd.exclude;
+  options.margin = float(cmd.margin);
+  auto made = SelfCollision::create(character, regions, triangle_region, sphere_region, sphere_joint, options);
+  if (!made) return fail(file + ": " + made.error().message);
+  SelfCollision& sc = made.value();
+  const float diagonal = sc.diagonal();
+
+  CharacterRefitOptions refit_options = refit_template;
+  refit_options.refine.diagonal = diagonal;
+  const uint32_t sphere_count = binding.sphere_count();
+  auto refit_made = CharacterRefit::create(character, std::move(binding), sphere_joint, refit_options);
+  if (!refit_made) return fail(file + ": " + refit_made.error().message);
+  CharacterRefit& refit = refit_made.value();
+  Pose pose = make_pose(character);
+
+  using Clock = std::chrono::steady_clock;
+  auto seconds = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
+  const bool tty = stderr_is_tty() && !cmd.json;
+  std::vector<ClipTally> tallies;
+  for (const Clip* clip : clips) {
+    ClipTally tally;
+    tally.name = clip->name;
+    tally.by_pair.resize(sc.pairs().size());
+    refit.reset();
+    const uint32_t frames = uint32_t(std::floor(double(clip->duration) * cmd.fps + 1e-6)) + 1;
+    for (uint32_t k = 0; k < frames; ++k) {
+      const float t = float(double(clip->start) + double(k) / cmd.fps);
+      auto frame_fail = [&](const std::string& what) {
+        return fail(file + ": " + clip->name + " frame " + std::to_string(k) + ": " + what);
+      };
+      // Sphere path: pose + subset skinning + refit, then the query (repeated for a stable mean).
+      const Clock::time_point t0 = Clock::now();
+      if (Status s = refit.update(clip, t, TimeWrap::kClamp); !s) return frame_fail(s.message());
+      const Clock::time_point t1 = Clock::now();
+      for (uint32_t r = 0; r < cmd.repeat; ++r)
+        if (Status s = sc.query_spheres(refit.spheres()); !s) return frame_fail(s.message());
+      const Clock::time_point t2 = Clock::now();
+      // Exact path: pose + full-mesh skinning + BVH refit, then the first-contact query (the
+      // fastest exact answer to "do these regions touch"), then the full counts for the report.
+      sample_pose(character, clip, t, TimeWrap::kClamp, pose);
+      const Clock::time_point t3 = Clock::now();
+      if (Status s = sc.pose_mesh(pose.skinning); !s) return frame_fail(s.message());
+      const Clock::time_point t4 = Clock::now();
+      if (Status s = sc.query_exact(ExactContactMode::kFirst); !s) return frame_fail(s.message());
+      const Clock::time_point t5 = Clock::now();
+      if (Status s = sc.query_exact(ExactContactMode::kFull); !s) return frame_fail(s.message());
+      const Clock::time_point t6 = Clock::now();
+
+      const double refit_s = seconds(t0, t1), query_s = seconds(t1, t2) / cmd.repeat, pose_s = seconds(t2, t3);
+      const double mesh_s = seconds(t3, t4), exact_s = seconds(t4, t5), full_s = seconds(t5, t6);
+      const ItemCounts n = sc.count_items();
+      tally.items.add(n);
+      ++tally.frames;
+      tally.refit_s += refit_s, tally.sphere_query_s += query_s, tally.pose_s += pose_s;
+      tally.mesh_s += mesh_s, tally.exact_query_s += exact_s, tally.exact_full_s += full_s;
+      for (size_t i = 0; i < sc.pairs().size(); ++i) {
+        const ExactPairContact& e = sc.exact()[i];
+        const bool sphere = sc.sphere_contact()[i] != 0;
+        tally.by_pair[i].items += 1;
+        tally.by_pair[i].tp += sphere && e.contact;
+        tally.by_pair[i].fp += sphere && !e.contact;
+        tally.by_pair[i].fn += !sphere && e.contact;
+        if (!e.contact || sphere) continue;
+        Miss m{true, k, t, sc.pairs()[i], e.intersecting_pairs, e.close_pairs, e.min_distance};
+        if (m.worse_than(tally.worst)) tally.worst = m;
+      }
+      char row[512];
+      std::snprintf(row, sizeof row, "%s,%s,%u,%.9g,%llu,%llu,%llu,%llu,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
+                    nlohmann::json(file).dump().c_str(), nlohmann::json(clip->name).dump().c_str(), k, double(t),
+                    (unsigned long long)n.items, (unsigned long long)n.tp, (unsigned long long)n.fp,
+                    (unsigned long long)n.fn, query_s, exact_s, full_s, refit_s, refit_s + query_s, pose_s, mesh_s,
+                    pose_s + mesh_s + exact_s, (pose_s + mesh_s + exact_s) / (refit_s + query_s));
+      csv += row;
+      if (tty) std::fprintf(stderr, "\r%s: frame %u/%u ", clip->name.c_str(), k + 1, frames);
+    }
+    if (tty) std::fprintf(stderr, "\r%60s\r", "");
+    tallies.push_back(std::move(tally));
+  }
+  ClipTally all;
+  all.name = "all clips";
+  for (const ClipTally& c : tallies) all.add(c);
+
+  if (cmd.json) {
+    for (const ClipTally& c : tallies) std::printf("%s\n", tally_json(file, c, regions, diagonal).dump().c_str());
+    if (tallies.size() > 1) std::printf("%s\n", tally_json(file, all, regions, diagonal).dump().c_str());
+    return 0;
+  }
+  std::printf("%s: %u spheres, %zu regions, %zu region pairs tested (filter: %u hops", file.c_str(), sphere_count,
+              regions.regions.size(), sc.pairs().size(), cmd.hops);
+  if (!cmd.include.empty()) std::printf(", %zu included", cmd.include.size());
+  if (!cmd.exclude.empty()) std::printf(", %zu excluded", cmd.exclude.size());
+  std::printf("), refit %s, %.4g fps\n", cmd.refit.c_str(), cmd.fps);
+  std::printf("  D = %.4g (rest pose); exact contact: intersection or distance <= %.3g %% D; sphere contact: overlap",
+              double(diagonal), 100.0 * sc.threshold() / diagonal);
+  if (cmd.margin > 0) std::printf(" or gap <= %.3g %% D", 100.0 * cmd.margin);
+  std::printf("\n  baseline: %s (first-contact mode, single thread); sphere query mean of %u repeats per frame\n",
+              kBaseline, cmd.repeat);
+  for (const ClipTally& c : tallies) print_tally(c, regions, sc.pairs(), diagonal);
+  if (tallies.size() > 1) print_tally(all, regions, sc.pairs(), diagonal);
+  const bool accuracy = all.items.recall() >= 0.95 && all.items.precision() >= 0.9;
+  std::printf("accuracy goals (recall >= 0.95, precision >= 0.9 over all clips): %s\n", accuracy ? "met" : "MISSED");
+  return 0;
+}
+
+int run_bench(const BenchCommand& cmd) {
+  if (!(cmd.fps > 0.0) || !std::isfinite(cmd.fps) || cmd.fps > 10000.0)
+    return fail("--fps " + std::to_string(cmd.fps) + ": must be in (0, 10000]");
+  if (cmd.repeat == 0) return fail("--repeat: must be >= 1");
+  if (!(cmd.margin >= 0.0) || !std::isfinite(cmd.margin)) return fail("--margin: must be finite and >= 0");
+  if (!cmd.spheres.empty() && cmd.files.size() != 1) return fail("--spheres: give exactly one FILE with it");
+  CharacterRefitOptions refit_options;
+  if (cmd.refit == "closed") refit_options.mode = RefitMode::kClosed;
+  else if (cmd.refit == "ceres") refit_options.mode = RefitMode::kCeres;
+  else if (cmd.refit == "rigid") refit_options.mode = RefitMode::kRigid;
+  else return fail("--refit " + cmd.refit + ": expected closed, ceres or rigid");
+  auto fit_options = parse_fit_arguments(cmd.fit);
+  if (!fit_options) return fail(fit_options.error().message);
+
+  std::string csv =
+      "character,clip,frame,t,items,tp,fp,fn,sphere_query_s,exact_query_s,exact_full_query_s,refit_s,sphere_path_s,"
+      "pose_s,skin_bvh_s,exact_path_s,path_ratio\n";
+  for (const std::string& file : cmd.files)
+    if (int code = bench_file(cmd, file, refit_options, fit_options.value(), csv); code != 0) return code;
+  std::string problem;
+  if (!cmd.csv.empty() && !write_atomically(cmd.csv, csv, &problem)) return fail(problem);
+  return 0;
+}
+
+}  // namespace
+
+void add_bench_command(CLI::App& app, int& exit_code) {
+  auto* bench = app.add_subcommand("bench", "Benchmarks against exact baselines");
+  bench->require_subcommand(1);
+  auto* cmd = bench->add_subcommand(
+      "self-collision", "Sphere self-collision vs the exact mesh ground truth on every clip: accuracy and speed");
+  auto* c = new BenchCommand;
+  cmd->add_option("file", c->files, "glTF 2.0 files (.gltf or .glb)")->required();
+  cmd->add_option("--clip", c->clip, "clip name or index, or all")->capture_default_str();
+  cmd->add_option("--fps", c->fps, "frames per second of clip time")->capture_default_str();
+  cmd->add_option("--refit", c->refit, "closed, ceres or rigid")->capture_default_str();
+  cmd->add_option("--spheres", c->spheres, "sphere file from spherig fit (default: fit now with the fit options)");
+  cmd->add_option("--hops", c->hops, "filter: region pairs within this many region-tree edges are not tested")
+      ->capture_default_str();
+  cmd->add_option("--include", c->include, "filter: region pairs a:b tested even within --hops");
+  cmd->add_option("--exclude", c->exclude, "filter: region pairs a:b never tested");
+  cmd->add_option("--margin", c->margin, "sphere contact also for gaps <= margin (fraction of D)")
+      ->capture_default_str();
+  cmd->add_option("--repeat", c->repeat, "sphere queries per frame averaged for the time")->capture_default_str();
+  cmd->add_option("--csv", c->csv, "per-frame CSV");
+  cmd->add_flag("--json", c->json, "one JSON summary object per line, per character and clip");
+  add_fit_arguments(*cmd, c->fit);
+  cmd->callback([c, &exit_code] { exit_code = run_bench(*c); });
+}
+
+}  // namespace spherig::cli

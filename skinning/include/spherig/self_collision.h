@@ -1,0 +1,122 @@
+// Self-collision of a character, on its spheres and on its exact mesh (DESIGN.md §2
+// self-collision; METRICS.md "Self-collision against exact ground truth"). One collision filter
+// from the region tree decides the tested region pairs (the items) for both sides:
+// - spheres: SphereCollider (sphere_collider.h) on this frame's spheres; a pair is in contact
+//   when some sphere of one region overlaps some sphere of the other (depth >= -margin; margin 0
+//   by default, the METRICS rule "overlaps");
+// - exact: the fully skinned mesh, ExactContactQuery (exact_contact.h, Embree 3 rtcCollide +
+//   exact triangle tests) with τ = 0.5 % of the rest-pose diagonal D.
+// Sized once; per frame, query_spheres, pose_mesh and query_exact allocate nothing of their own
+// (Embree's BVH refit may). The character must outlive the object.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <glm/mat4x4.hpp>
+#include <glm/vec3.hpp>
+
+#include "spherig/character.h"
+#include "spherig/collision_filter.h"
+#include "spherig/contact.h"
+#include "spherig/exact_contact.h"
+#include "spherig/regions.h"
+#include "spherig/result.h"
+#include "spherig/sphere.h"
+#include "spherig/sphere_collider.h"
+
+namespace spherig {
+
+// τ as a fraction of D (METRICS.md).
+inline constexpr float kExactContactThreshold = 0.005f;
+
+struct SelfCollisionOptions {
+  uint32_t hops = kDefaultFilterHops;  // region-tree hops excluded (collision_filter.h)
+  std::vector<std::string> include;    // "a:b" region names, tested even within `hops`
+  std::vector<std::string> exclude;    // "a:b" region names, never tested
+  float margin = 0.0f;                 // sphere contact margin as a fraction of D (>= 0)
+  float threshold = kExactContactThreshold;  // exact τ as a fraction of D (>= 0)
+};
+
+// Tallies of items (frame, region pair): sphere contact vs exact contact.
+struct ItemCounts {
+  uint64_t items = 0, tp = 0, fp = 0, fn = 0;
+  void add(const ItemCounts& o) { items += o.items, tp += o.tp, fp += o.fp, fn += o.fn; }
+  double precision() const { return tp + fp ? double(tp) / double(tp + fp) : 1.0; }  // 1 when nothing reported
+  double recall() const { return tp + fn ? double(tp) / double(tp + fn) : 1.0; }      // 1 when nothing to find
+  double f1() const {
+    const double p = precision(), r = recall();
+    return p + r > 0.0 ? 2.0 * p * r / (p + r) : 0.0;
+  }
+};
+
+class SelfCollision {
+ public:
+  // `regions` and `triangle_region` as from character_regions / fit_character (region ids index
+  // regions.regions; triangle_region has one entry per bind-mesh triangle); sphere_region and
+  // sphere_joint give each sphere's region and skeleton node (same length, the sphere order of
+  // every later query). Errors: size mismatches, a region id out of range, an unknown name or a
+  // bad pair in include/exclude, a negative or non-finite margin/threshold, and those of
+  // CollisionFilter / SphereCollider / ExactContactQuery creation.
+  static Result<SelfCollision> create(const Character& character, const RegionMap& regions,
+                                      std::span<const uint32_t> triangle_region,
+                                      std::span<const uint32_t> sphere_region, std::span<const uint32_t> sphere_joint,
+                                      const SelfCollisionOptions& options = {});
+
+  // The items of one frame: the filter's region pairs (a < b, in (a, b) order).
+  std::span<const RegionPair> pairs() const { return pairs_; }
+  const CollisionFilter& filter() const { return collider_.filter(); }
+  float diagonal() const { return diagonal_; }    // D of the rest pose (model units)
+  float threshold() const { return threshold_; }  // τ in model units
+  float margin() const { return margin_; }        // sphere margin in model units
+
+  // Sphere contacts of this frame's spheres (sphere_count entries, create's order). Fills
+  // contacts(), summary() and sphere_contact(). Errors: those of SphereCollider::collide_self.
+  Status query_spheres(std::span<const Sphere> spheres);
+  // Full-mesh LBS with `skinning` (one matrix per character slot) and the BVH refit of every
+  // region. Errors: a wrong matrix count, a non-finite skinned position.
+  Status pose_mesh(std::span<const glm::mat4> skinning);
+  // Exact contact of every pair on the last posed mesh (the rest pose before any pose_mesh).
+  // kFirst decides contact only; kFull also counts triangle pairs and finds min_distance.
+  Status query_exact(ExactContactMode mode = ExactContactMode::kFull);
+
+  std::span<const Contact> contacts() const { return std::span(contacts_).first(counts_.contacts); }
+  std::span<const RegionPairContact> summary() const { return std::span(summary_).first(counts_.region_pairs); }
+  // Per pair (pairs() order): 1 when the spheres touch, from the last query_spheres.
+  std::span<const uint8_t> sphere_contact() const { return sphere_contact_; }
+  // Per pair (pairs() order), from the last query_exact.
+  std::span<const ExactPairContact> exact() const { return exact_; }
+  // The posed full mesh of the last pose_mesh.
+  std::span<const glm::vec3> positions() const { return positions_; }
+
+  // Items of the last sphere and exact queries.
+  ItemCounts count_items() const;
+
+ private:
+  SelfCollision() = default;
+
+  const Character* character_ = nullptr;
+  SphereCollider collider_;
+  std::optional<ExactContactQuery> exact_query_;  // optional: it has no empty state
+  std::vector<RegionPair> pairs_;
+  std::vector<uint32_t> pair_index_;  // region × region -> index into pairs_
+  uint32_t region_count_ = 0;
+  float diagonal_ = 0.0f, threshold_ = 0.0f, margin_ = 0.0f;
+  std::vector<Contact> contacts_;
+  std::vector<RegionPairContact> summary_;
+  ContactCounts counts_;
+  std::vector<uint8_t> sphere_contact_;
+  std::vector<ExactPairContact> exact_;
+  std::vector<glm::vec3> positions_;
+
+};
+
+// Region of each sphere of a sphere file (region ids index `names`, spherig fit's region names)
+// in `regions`. Errors: a name that `regions` does not have, an id out of range of `names`.
+Result<std::vector<uint32_t>> map_sphere_regions(std::span<const uint32_t> file_regions,
+                                                 std::span<const std::string> names, const RegionMap& regions);
+
+}  // namespace spherig

@@ -1,0 +1,141 @@
+// Self-collision on spheres and exact ground truth under one filter (METRICS.md "Self-collision
+// against exact ground truth"): the glue between the region tree, SphereCollider and
+// ExactContactQuery; the geometry lives in lib/.
+#include "spherig/self_collision.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "spherig/metrics.h"
+#include "spherig/pose_sampler.h"
+#include "spherig/skinning.h"
+
+namespace spherig {
+
+Result<SelfCollision> SelfCollision::create(const Character& character, const RegionMap& regions,
+                                            std::span<const uint32_t> triangle_region,
+                                            std::span<const uint32_t> sphere_region,
+                                            std::span<const uint32_t> sphere_joint, const SelfCollisionOptions& options) {
+  const uint32_t region_count = uint32_t(regions.regions.size());
+  if (region_count == 0) return Error{"self collision: the character has no regions"};
+  if (triangle_region.size() != character.bind_mesh.triangles.size())
+    return Error{"self collision: " + std::to_string(triangle_region.size()) + " triangle regions for " +
+                 std::to_string(character.bind_mesh.triangles.size()) + " triangles"};
+  for (size_t t = 0; t < triangle_region.size(); ++t)
+    if (triangle_region[t] >= region_count)
+      return Error{"self collision: triangle " + std::to_string(t) + ": region " + std::to_string(triangle_region[t]) +
+                   " out of range (" + std::to_string(region_count) + " regions)"};
+  if (!(options.margin >= 0.0f) || !std::isfinite(options.margin))
+    return Error{"self collision: margin must be finite and >= 0"};
+  if (!(options.threshold >= 0.0f) || !std::isfinite(options.threshold))
+    return Error{"self collision: threshold must be finite and >= 0"};
+
+  std::vector<int32_t> parents(region_count);
+  std::vector<std::string> names(region_count);
+  for (uint32_t r = 0; r < region_count; ++r) {
+    parents[r] = regions.regions[r].parent;
+    names[r] = regions.regions[r].name;
+  }
+  auto include = parse_region_pairs(options.include, names);
+  if (!include) return Error{"self collision: include: " + include.error().message};
+  auto exclude = parse_region_pairs(options.exclude, names);
+  if (!exclude) return Error{"self collision: exclude: " + exclude.error().message};
+  CollisionFilterSettings settings;
+  settings.hops = options.hops;
+  settings.include = include.value();
+  settings.exclude = exclude.value();
+  auto filter = CollisionFilter::create(parents, settings);
+  if (!filter) return Error{"self collision: filter: " + filter.error().message};
+
+  SelfCollision out;
+  out.character_ = &character;
+  out.region_count_ = region_count;
+  out.pairs_ = filter.value().allowed_pairs();
+  out.pair_index_.assign(size_t(region_count) * region_count, UINT32_MAX);
+  for (uint32_t i = 0; i < out.pairs_.size(); ++i) {
+    const RegionPair& p = out.pairs_[i];
+    out.pair_index_[size_t(p.a) * region_count + p.b] = out.pair_index_[size_t(p.b) * region_count + p.a] = i;
+  }
+  auto collider = SphereCollider::create(sphere_region, sphere_joint, std::move(filter).value());
+  if (!collider) return Error{"self collision: spheres: " + collider.error().message};
+  out.collider_ = std::move(collider).value();
+  out.contacts_.resize(out.collider_.contact_bound());
+  out.summary_.resize(out.collider_.region_pair_bound());
+  out.sphere_contact_.assign(out.pairs_.size(), 0);
+  out.exact_.assign(out.pairs_.size(), ExactPairContact{});
+
+  // D and the first frame: the rest pose in model space (bind space may differ, character.h).
+  Pose rest = make_pose(character);
+  sample_pose(character, nullptr, 0.0f, TimeWrap::kClamp, rest);
+  TriangleMesh rest_mesh;
+  rest_mesh.triangles = character.bind_mesh.triangles;
+  rest_mesh.positions.resize(character.vertex_count());
+  skin_positions(character, rest.skinning, rest_mesh.positions);
+  out.diagonal_ = bounding_box_diagonal(rest_mesh);
+  if (!(out.diagonal_ > 0.0f) || !std::isfinite(out.diagonal_))
+    return Error{"self collision: the rest-pose mesh has no extent"};
+  out.threshold_ = options.threshold * out.diagonal_;
+  out.margin_ = options.margin * out.diagonal_;
+  // Welding on the bind mesh: vertices split in the file are bit-identical there.
+  auto exact = ExactContactQuery::create(character.bind_mesh, triangle_region, out.threshold_);
+  if (!exact) return Error{"self collision: exact: " + exact.error().message};
+  out.exact_query_.emplace(std::move(exact).value());
+  out.positions_ = std::move(rest_mesh.positions);
+  if (Status s = out.exact_query_->update(out.positions_); !s) return Error{"self collision: rest pose: " + s.message()};
+  return out;
+}
+
+Status SelfCollision::query_spheres(std::span<const Sphere> spheres) {
+  ContactQuery query;
+  query.margin = margin_;
+  auto counts = collider_.collide_self(spheres, query, contacts_, summary_);
+  if (!counts) return Error{counts.error().message};
+  counts_ = counts.value();
+  std::fill(sphere_contact_.begin(), sphere_contact_.end(), uint8_t{0});
+  for (const RegionPairContact& s : summary()) {
+    const uint32_t i = pair_index_[size_t(s.region_a) * region_count_ + s.region_b];
+    if (i != UINT32_MAX && s.count > 0) sphere_contact_[i] = 1;
+  }
+  return {};
+}
+
+Status SelfCollision::pose_mesh(std::span<const glm::mat4> skinning) {
+  if (skinning.size() != character_->slots.size())
+    return Error{"self collision: " + std::to_string(skinning.size()) + " skinning matrices for " +
+                 std::to_string(character_->slots.size()) + " slots"};
+  skin_positions(*character_, skinning, positions_);
+  return exact_query_->update(positions_);
+}
+
+Status SelfCollision::query_exact(ExactContactMode mode) { return exact_query_->query(pairs_, exact_, mode); }
+
+ItemCounts SelfCollision::count_items() const {
+  ItemCounts c;
+  c.items = pairs_.size();
+  for (size_t i = 0; i < pairs_.size(); ++i) {
+    const bool s = sphere_contact_[i] != 0, e = exact_[i].contact;
+    c.tp += s && e;
+    c.fp += s && !e;
+    c.fn += !s && e;
+  }
+  return c;
+}
+
+Result<std::vector<uint32_t>> map_sphere_regions(std::span<const uint32_t> file_regions,
+                                                 std::span<const std::string> names, const RegionMap& regions) {
+  std::vector<uint32_t> to_map(names.size(), UINT32_MAX);
+  for (size_t n = 0; n < names.size(); ++n) {
+    for (uint32_t r = 0; r < regions.regions.size(); ++r)
+      if (regions.regions[r].name == names[n]) to_map[n] = r;
+    if (to_map[n] == UINT32_MAX) return Error{"region \"" + names[n] + "\" is not a region of this character"};
+  }
+  std::vector<uint32_t> out(file_regions.size());
+  for (size_t k = 0; k < file_regions.size(); ++k) {
+    if (file_regions[k] >= names.size())
+      return Error{"sphere " + std::to_string(k) + ": region " + std::to_string(file_regions[k]) + " out of range"};
+    out[k] = to_map[file_regions[k]];
+  }
+  return out;
+}
+
+}  // namespace spherig
