@@ -64,6 +64,7 @@ if(SPHERIG_TESTS)
       skinning/character_refit_test.cpp
       skinning/sphere_file_test.cpp
       skinning/character_fit_test.cpp
+      skinning/self_collision_test.cpp
       support/allocation_counter.cpp
     LIBS spherig_skinning spherig_core nlohmann_json::nlohmann_json)
   include(reference/threejs.cmake)
@@ -159,6 +160,25 @@ if(SPHERIG_TESTS)
       COMMAND ${expect_error} no_such.glb -- $<TARGET_FILE:spherig> fit ${CMAKE_BINARY_DIR}/no_such.glb -o ${CMAKE_BINARY_DIR}/never.json)
     add_test(NAME cli_info_missing_file_one_line
       COMMAND ${expect_error} no_such.glb -- $<TARGET_FILE:spherig> info ${CMAKE_BINARY_DIR}/no_such.glb)
+  endif()
+  # spherig bench self-collision, short form (10 fps) on the default character; bad inputs give
+  # exit code 1 and one clear error line.
+  add_test(NAME cli_bench_self_collision_humanoid
+           COMMAND spherig bench self-collision "${SPHERIG_DATA_DIR}/humanoid.glb" --fps 10 --repeat 10
+                   --csv "${play_out}/humanoid_self_collision.csv")
+  add_test(NAME cli_bench_self_collision_json
+           COMMAND spherig bench self-collision "${SPHERIG_DATA_DIR}/humanoid.glb" --fps 5 --repeat 1 --clip clap --json)
+  set_tests_properties(cli_bench_self_collision_json PROPERTIES PASS_REGULAR_EXPRESSION "\"speed_ratio\"")
+  add_test(NAME cli_bench_self_collision_bad_clip
+           COMMAND spherig bench self-collision "${SPHERIG_DATA_DIR}/humanoid.glb" --clip no_such_clip)
+  set_tests_properties(cli_bench_self_collision_bad_clip PROPERTIES WILL_FAIL TRUE)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME cli_bench_self_collision_bad_pair_one_line
+             COMMAND ${expect_error} tail -- $<TARGET_FILE:spherig> bench self-collision
+                     ${SPHERIG_DATA_DIR}/humanoid.glb --fps 5 --exclude left_hand:tail)
+    add_test(NAME cli_bench_self_collision_missing_file_one_line
+             COMMAND ${expect_error} no_such.glb -- $<TARGET_FILE:spherig> bench self-collision
+                     ${CMAKE_BINARY_DIR}/no_such.glb)
   endif()
   # The default character and its generator (examples/make_humanoid).
   # One process: every case reads the same generated character, made once (several seconds).

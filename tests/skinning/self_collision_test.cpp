@@ -1,0 +1,268 @@
+// SelfCollision on the default character: the filter leaves parent–child regions out, sphere
+// contact per pair equals a brute force over the frame's spheres, every frame of `clap` where the
+// exact mesh has the hands touching is a hand–hand sphere contact (issue 6), `walk` has no
+// hand–torso contact on either side, results repeat bit for bit, the sphere query allocates
+// nothing, and bad input is refused with a message.
+#include "spherig/self_collision.h"
+
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "spherig/character_fit.h"
+#include "spherig/character_refit.h"
+#include "spherig/gltf_loader.h"
+#include "support/allocation_counter.h"
+
+namespace spherig {
+namespace {
+
+struct Fitted {
+  Character character;
+  CharacterFit fit;
+  std::vector<uint32_t> sphere_region;
+};
+
+const Fitted& humanoid() {
+  static const Fitted f = [] {
+    Fitted out;
+    auto c = load_character(std::string(SPHERIG_DATA_DIR) + "/humanoid.glb");
+    EXPECT_TRUE(c.ok()) << c.error().message;
+    if (!c) return out;
+    out.character = std::move(c).value();
+    auto fit = fit_character(out.character, CharacterFitOptions{});
+    EXPECT_TRUE(fit.ok()) << fit.error().message;
+    if (!fit) return out;
+    out.fit = std::move(fit).value();
+    for (const FittedSphere& s : out.fit.body.set.spheres) out.sphere_region.push_back(s.region);
+    return out;
+  }();
+  return f;
+}
+
+SelfCollision make_collision(const Fitted& f, const SelfCollisionOptions& options = {}) {
+  auto s = SelfCollision::create(f.character, f.fit.regions, f.fit.triangle_region, f.sphere_region,
+                                 f.fit.sphere_joint, options);
+  EXPECT_TRUE(s.ok()) << s.error().message;
+  return std::move(s).value();
+}
+
+CharacterRefit make_refit(const Fitted& f, float diagonal) {
+  CharacterRefitOptions options;
+  options.refine.diagonal = diagonal;
+  auto r = CharacterRefit::create(f.character, f.fit, options);
+  EXPECT_TRUE(r.ok()) << r.error().message;
+  return std::move(r).value();
+}
+
+uint32_t region_id(const Fitted& f, const std::string& name) {
+  for (uint32_t r = 0; r < f.fit.regions.regions.size(); ++r)
+    if (f.fit.regions.regions[r].name == name) return r;
+  ADD_FAILURE() << "no region " << name;
+  return 0;
+}
+
+// Index of the pair (a, b) in pairs(), or -1 when the filter does not test it.
+int pair_index(const SelfCollision& sc, uint32_t a, uint32_t b) {
+  for (size_t i = 0; i < sc.pairs().size(); ++i) {
+    const RegionPair& p = sc.pairs()[i];
+    if ((p.a == a && p.b == b) || (p.a == b && p.b == a)) return int(i);
+  }
+  return -1;
+}
+
+const Clip& clip_named(const Fitted& f, const std::string& name) {
+  for (const Clip& c : f.character.clips)
+    if (c.name == name) return c;
+  ADD_FAILURE() << "no clip " << name;
+  return f.character.clips.at(0);
+}
+
+// Frame times at 30 fps (METRICS.md), start to end inclusive.
+std::vector<float> frame_times(const Clip& clip) {
+  std::vector<float> t;
+  const uint32_t n = uint32_t(std::floor(double(clip.duration) * 30.0 + 1e-6)) + 1;
+  for (uint32_t k = 0; k < n; ++k) t.push_back(float(double(clip.start) + k / 30.0));
+  return t;
+}
+
+// One frame: refit + sphere query, full skin + exact query.
+void run_frame(CharacterRefit& refit, SelfCollision& sc, const Clip& clip, float t) {
+  ASSERT_TRUE(refit.update(&clip, t).ok());
+  ASSERT_TRUE(sc.query_spheres(refit.spheres()).ok());
+  ASSERT_TRUE(sc.pose_mesh(refit.pose().skinning).ok());
+  ASSERT_TRUE(sc.query_exact().ok());
+}
+
+TEST(SelfCollision, FilterExcludesParentChildAndSameRegionPairs) {
+  const Fitted& f = humanoid();
+  const SelfCollision sc = make_collision(f);
+  const auto& regions = f.fit.regions.regions;
+  uint32_t parented = 0;
+  for (uint32_t r = 0; r < regions.size(); ++r) {
+    EXPECT_FALSE(sc.filter().allows(r, r));
+    if (regions[r].parent < 0) continue;
+    ++parented;
+    EXPECT_FALSE(sc.filter().allows(r, uint32_t(regions[r].parent))) << regions[r].name;
+    EXPECT_EQ(pair_index(sc, r, uint32_t(regions[r].parent)), -1) << regions[r].name;
+  }
+  EXPECT_GE(parented, 13u);  // humanoid: every region but the torso has a parent
+  // Grandparent pairs are tested at the default hop count (hand on shoulder is a real contact).
+  EXPECT_GE(pair_index(sc, region_id(f, "left_hand"), region_id(f, "left_upper_arm")), 0);
+  EXPECT_GE(pair_index(sc, region_id(f, "left_hand"), region_id(f, "right_hand")), 0);
+  // Explicit exclusion removes a pair.
+  SelfCollisionOptions options;
+  options.exclude = {"left_hand:right_hand"};
+  const SelfCollision without = make_collision(f, options);
+  EXPECT_EQ(pair_index(without, region_id(f, "left_hand"), region_id(f, "right_hand")), -1);
+  EXPECT_EQ(without.pairs().size() + 1, sc.pairs().size());
+}
+
+TEST(SelfCollision, SphereContactPerPairEqualsBruteForceOverTheFrameSpheres) {
+  const Fitted& f = humanoid();
+  SelfCollision sc = make_collision(f);
+  CharacterRefit refit = make_refit(f, sc.diagonal());
+  uint32_t touching = 0;
+  for (const char* name : {"clap", "hands_on_hips", "cross_arms"}) {
+    const Clip& clip = clip_named(f, name);
+    refit.reset();
+    for (float t : frame_times(clip)) {
+      ASSERT_TRUE(refit.update(&clip, t).ok());
+      ASSERT_TRUE(sc.query_spheres(refit.spheres()).ok());
+      const auto spheres = refit.spheres();
+      for (size_t i = 0; i < sc.pairs().size(); ++i) {
+        const RegionPair& p = sc.pairs()[i];
+        bool any = false;
+        for (size_t a = 0; a < spheres.size() && !any; ++a)
+          for (size_t b = 0; b < spheres.size() && !any; ++b)
+            any = f.sphere_region[a] == p.a && f.sphere_region[b] == p.b &&
+                  glm::distance(spheres[a].center, spheres[b].center) <= spheres[a].radius + spheres[b].radius;
+        EXPECT_EQ(bool(sc.sphere_contact()[i]), any) << name << " t " << t << " pair " << p.a << ":" << p.b;
+        touching += any;
+      }
+    }
+  }
+  EXPECT_GT(touching, 50u);  // the clips do contain contact
+}
+
+TEST(SelfCollision, EveryClapFrameWhereTheHandsTouchIsAHandHandSphereContact) {
+  const Fitted& f = humanoid();
+  SelfCollision sc = make_collision(f);
+  CharacterRefit refit = make_refit(f, sc.diagonal());
+  const int hands = pair_index(sc, region_id(f, "left_hand"), region_id(f, "right_hand"));
+  ASSERT_GE(hands, 0);
+  const Clip& clip = clip_named(f, "clap");
+  uint32_t exact_frames = 0;
+  for (float t : frame_times(clip)) {
+    run_frame(refit, sc, clip, t);
+    if (!sc.exact()[hands].contact) continue;
+    ++exact_frames;
+    EXPECT_TRUE(sc.sphere_contact()[hands]) << "t " << t << ": hands touch on the mesh (min distance "
+                                            << sc.exact()[hands].min_distance << ") but not as spheres";
+  }
+  EXPECT_GE(exact_frames, 2u);  // two claps
+}
+
+TEST(SelfCollision, WalkHasNoHandTorsoContactOnEitherSide) {
+  const Fitted& f = humanoid();
+  SelfCollision sc = make_collision(f);
+  CharacterRefit refit = make_refit(f, sc.diagonal());
+  const uint32_t torso = region_id(f, "torso");
+  const int left = pair_index(sc, region_id(f, "left_hand"), torso);
+  const int right = pair_index(sc, region_id(f, "right_hand"), torso);
+  ASSERT_GE(left, 0);
+  ASSERT_GE(right, 0);
+  const Clip& clip = clip_named(f, "walk");
+  for (float t : frame_times(clip)) {
+    run_frame(refit, sc, clip, t);
+    for (int i : {left, right}) {
+      EXPECT_FALSE(sc.exact()[i].contact) << "t " << t;
+      EXPECT_FALSE(sc.sphere_contact()[i]) << "t " << t;
+    }
+  }
+}
+
+TEST(SelfCollision, RepeatsBitForBit) {
+  const Fitted& f = humanoid();
+  SelfCollision a = make_collision(f), b = make_collision(f);
+  CharacterRefit ra = make_refit(f, a.diagonal()), rb = make_refit(f, b.diagonal());
+  const Clip& clip = clip_named(f, "hands_on_hips");
+  for (float t : frame_times(clip)) {
+    run_frame(ra, a, clip, t);
+    run_frame(rb, b, clip, t);
+    ASSERT_EQ(a.contacts().size(), b.contacts().size());
+    EXPECT_EQ(0, std::memcmp(a.contacts().data(), b.contacts().data(), a.contacts().size_bytes()));
+    EXPECT_TRUE(std::equal(a.sphere_contact().begin(), a.sphere_contact().end(), b.sphere_contact().begin()));
+    for (size_t i = 0; i < a.exact().size(); ++i) {
+      EXPECT_EQ(a.exact()[i].intersecting_pairs, b.exact()[i].intersecting_pairs);
+      EXPECT_EQ(a.exact()[i].close_pairs, b.exact()[i].close_pairs);
+      EXPECT_EQ(std::memcmp(&a.exact()[i].min_distance, &b.exact()[i].min_distance, sizeof(double)), 0);
+    }
+    const ItemCounts ca = a.count_items(), cb = b.count_items();
+    EXPECT_EQ(ca.tp, cb.tp);
+    EXPECT_EQ(ca.fp, cb.fp);
+    EXPECT_EQ(ca.fn, cb.fn);
+  }
+}
+
+TEST(SelfCollision, SphereQueryAllocatesNothing) {
+  const Fitted& f = humanoid();
+  SelfCollision sc = make_collision(f);
+  CharacterRefit refit = make_refit(f, sc.diagonal());
+  const Clip& clip = clip_named(f, "clap");
+  ASSERT_TRUE(refit.update(&clip, clip.start + 1.3f).ok());
+  ASSERT_TRUE(sc.query_spheres(refit.spheres()).ok());
+  const uint64_t before = test::allocation_count();
+  bool ok = true;
+  for (int i = 0; i < 10; ++i) ok = sc.query_spheres(refit.spheres()).ok() && ok;
+  EXPECT_EQ(test::allocation_count(), before);
+  EXPECT_TRUE(ok);
+}
+
+TEST(SelfCollision, CountsItemsOverEveryTestedPair) {
+  ItemCounts c;
+  c.add({10, 3, 1, 2});
+  EXPECT_DOUBLE_EQ(c.precision(), 0.75);
+  EXPECT_DOUBLE_EQ(c.recall(), 0.6);
+  EXPECT_DOUBLE_EQ(c.f1(), 2 * 0.75 * 0.6 / 1.35);
+  const Fitted& f = humanoid();
+  SelfCollision sc = make_collision(f);
+  ASSERT_TRUE(sc.query_exact().ok());  // rest pose, no spheres queried yet
+  EXPECT_EQ(sc.count_items().items, sc.pairs().size());
+  EXPECT_EQ(sc.count_items().tp, 0u);
+}
+
+TEST(SelfCollision, RefusesBadInput) {
+  const Fitted& f = humanoid();
+  std::vector<uint32_t> short_labels(f.fit.triangle_region.begin(), f.fit.triangle_region.end() - 1);
+  auto a = SelfCollision::create(f.character, f.fit.regions, short_labels, f.sphere_region, f.fit.sphere_joint);
+  ASSERT_FALSE(a.ok());
+  EXPECT_NE(a.error().message.find("triangle"), std::string::npos) << a.error().message;
+  SelfCollisionOptions options;
+  options.include = {"left_hand:tail"};
+  auto b = SelfCollision::create(f.character, f.fit.regions, f.fit.triangle_region, f.sphere_region,
+                                 f.fit.sphere_joint, options);
+  ASSERT_FALSE(b.ok());
+  EXPECT_NE(b.error().message.find("tail"), std::string::npos) << b.error().message;
+  options = {};
+  options.margin = -1.0f;
+  EXPECT_FALSE(SelfCollision::create(f.character, f.fit.regions, f.fit.triangle_region, f.sphere_region,
+                                     f.fit.sphere_joint, options)
+                   .ok());
+  SelfCollision sc = make_collision(f);
+  EXPECT_FALSE(sc.query_spheres(std::span<const Sphere>{}).ok());  // wrong sphere count
+  EXPECT_FALSE(sc.pose_mesh(std::span<const glm::mat4>{}).ok());
+  const std::vector<std::string> names = {"torso", "left_hand"};
+  EXPECT_FALSE(map_sphere_regions(std::vector<uint32_t>{0, 2}, names, f.fit.regions).ok());
+  EXPECT_FALSE(map_sphere_regions(std::vector<uint32_t>{0}, std::vector<std::string>{"tail"}, f.fit.regions).ok());
+  auto mapped = map_sphere_regions(std::vector<uint32_t>{1, 0}, names, f.fit.regions);
+  ASSERT_TRUE(mapped.ok());
+  EXPECT_EQ(mapped.value()[0], region_id(f, "left_hand"));
+  EXPECT_EQ(mapped.value()[1], region_id(f, "torso"));
+}
+
+}  // namespace
+}  // namespace spherig
