@@ -46,7 +46,8 @@ if(SPHERIG_TESTS)
       lib/triangle_tests_test.cpp
       lib/exact_contact_test.cpp
     LIBS spherig_core)
-  # An independent exact-geometry oracle for the triangle tests (CGAL, header-only and slow to compile).
+  # An independent exact-geometry oracle for the triangle tests (CGAL, header-only and slow to
+  # compile; the sanitizer pass skips it).
   option(SPHERIG_CGAL_ORACLE "Build the CGAL oracle test of the exact triangle tests" ON)
   if(SPHERIG_CGAL_ORACLE)
     find_package(CGAL QUIET)
@@ -64,9 +65,10 @@ if(SPHERIG_TESTS)
       skinning/gltf_loader_test.cpp
       skinning/pose_sampler_test.cpp
       skinning/skinning_test.cpp
-      skinning/character_fit_test.cpp
       skinning/character_refit_test.cpp
       skinning/sphere_file_test.cpp
+      skinning/character_fit_test.cpp
+      skinning/self_collision_test.cpp
       support/allocation_counter.cpp
     LIBS spherig_skinning spherig_core nlohmann_json::nlohmann_json)
   include(reference/threejs.cmake)
@@ -103,38 +105,13 @@ if(SPHERIG_TESTS)
       set_tests_properties(cli_info_broken_${stem} PROPERTIES WILL_FAIL TRUE)
     endforeach()
   endif()
-  # spherig regions / fit on the default character: the JSON follows docs/spheres.schema.json,
-  # the budget holds; absurd parameters and bad files give one clear error line.
-  find_package(Python3 COMPONENTS Interpreter)
-  add_test(NAME cli_regions_humanoid COMMAND spherig regions ${SPHERIG_DATA_DIR}/humanoid.glb)
-  add_test(NAME cli_fit_humanoid
-    COMMAND spherig fit ${SPHERIG_DATA_DIR}/humanoid.glb --max-spheres 64 -o ${CMAKE_BINARY_DIR}/fit_humanoid.json)
-  set_tests_properties(cli_fit_humanoid PROPERTIES FIXTURES_SETUP fit_humanoid)
-  if(Python3_Interpreter_FOUND)
-    add_test(NAME cli_fit_humanoid_json
-      COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_spheres_json.py
-              ${CMAKE_BINARY_DIR}/fit_humanoid.json --max-spheres 64)
-    set_tests_properties(cli_fit_humanoid_json PROPERTIES FIXTURES_REQUIRED fit_humanoid)
-    set(expect_error ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/support/expect_error.py)
-    set(fit $<TARGET_FILE:spherig> fit ${SPHERIG_DATA_DIR}/humanoid.glb -o ${CMAKE_BINARY_DIR}/never.json)
-    add_test(NAME cli_fit_refuses_two_rays COMMAND ${expect_error} --rays -- ${fit} --rays 2)
-    add_test(NAME cli_fit_refuses_pd_one COMMAND ${expect_error} --pd -- ${fit} --pd 1)
-    add_test(NAME cli_fit_refuses_p_not_dividing COMMAND ${expect_error} 3,80 -- ${fit} --per-level 3)
-    add_test(NAME cli_fit_refuses_negative_delta COMMAND ${expect_error} --delta -- ${fit} --delta -0.1)
-    add_test(NAME cli_fit_refuses_budget_below_regions COMMAND ${expect_error} max-spheres,14 -- ${fit} --max-spheres 5)
-    add_test(NAME cli_fit_refuses_unknown_region COMMAND ${expect_error} tail -- ${fit} --max-spheres tail=2)
-    add_test(NAME cli_fit_missing_file
-      COMMAND ${expect_error} no_such.glb -- $<TARGET_FILE:spherig> fit ${CMAKE_BINARY_DIR}/no_such.glb -o ${CMAKE_BINARY_DIR}/never.json)
-    add_test(NAME cli_info_missing_file_one_line
-      COMMAND ${expect_error} no_such.glb -- $<TARGET_FILE:spherig> info ${CMAKE_BINARY_DIR}/no_such.glb)
-  endif()
   # spherig fit writes spheres.json + spheres.sphb; spherig play loads them (or fits) and plays
   # every clip at 10 fps (short), in each refit mode; bad inputs must fail with exit code 1.
   set(play_out "${CMAKE_BINARY_DIR}/play")
   file(MAKE_DIRECTORY "${play_out}")
-  add_test(NAME cli_fit_humanoid_for_play
+  add_test(NAME cli_fit_humanoid
            COMMAND spherig fit "${SPHERIG_DATA_DIR}/humanoid.glb" --no-metrics -o "${play_out}/humanoid_spheres.json")
-  set_tests_properties(cli_fit_humanoid_for_play PROPERTIES FIXTURES_SETUP humanoid_spheres)
+  set_tests_properties(cli_fit_humanoid PROPERTIES FIXTURES_SETUP humanoid_spheres)
   add_test(NAME cli_play_humanoid_closed
            COMMAND spherig play "${SPHERIG_DATA_DIR}/humanoid.glb" --fps 10 --volume-every 10
                    --spheres "${play_out}/humanoid_spheres.json" -o "${play_out}/humanoid_closed.csv"
@@ -163,6 +140,50 @@ if(SPHERIG_TESTS)
     set_tests_properties(cli_play_foreign_spheres PROPERTIES WILL_FAIL TRUE FIXTURES_REQUIRED humanoid_spheres)
   endif()
 
+  # spherig regions / fit on the default character: the JSON follows docs/spheres.schema.json,
+  # the budget holds; absurd parameters and bad files give one clear error line.
+  find_package(Python3 COMPONENTS Interpreter)
+  add_test(NAME cli_regions_humanoid COMMAND spherig regions ${SPHERIG_DATA_DIR}/humanoid.glb)
+  add_test(NAME cli_fit_humanoid_budget
+    COMMAND spherig fit ${SPHERIG_DATA_DIR}/humanoid.glb --max-spheres 64 -o ${CMAKE_BINARY_DIR}/fit_humanoid.json)
+  set_tests_properties(cli_fit_humanoid_budget PROPERTIES FIXTURES_SETUP fit_humanoid)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME cli_fit_humanoid_json
+      COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_spheres_json.py
+              ${CMAKE_BINARY_DIR}/fit_humanoid.json --max-spheres 64)
+    set_tests_properties(cli_fit_humanoid_json PROPERTIES FIXTURES_REQUIRED fit_humanoid)
+    set(expect_error ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/support/expect_error.py)
+    set(fit $<TARGET_FILE:spherig> fit ${SPHERIG_DATA_DIR}/humanoid.glb -o ${CMAKE_BINARY_DIR}/never.json)
+    add_test(NAME cli_fit_refuses_two_rays COMMAND ${expect_error} --rays -- ${fit} --rays 2)
+    add_test(NAME cli_fit_refuses_pd_one COMMAND ${expect_error} --pd -- ${fit} --pd 1)
+    add_test(NAME cli_fit_refuses_p_not_dividing COMMAND ${expect_error} 3,80 -- ${fit} --per-level 3)
+    add_test(NAME cli_fit_refuses_negative_delta COMMAND ${expect_error} --delta -- ${fit} --delta -0.1)
+    add_test(NAME cli_fit_refuses_budget_below_regions COMMAND ${expect_error} max-spheres,14 -- ${fit} --max-spheres 5)
+    add_test(NAME cli_fit_refuses_unknown_region COMMAND ${expect_error} tail -- ${fit} --max-spheres tail=2)
+    add_test(NAME cli_fit_missing_file
+      COMMAND ${expect_error} no_such.glb -- $<TARGET_FILE:spherig> fit ${CMAKE_BINARY_DIR}/no_such.glb -o ${CMAKE_BINARY_DIR}/never.json)
+    add_test(NAME cli_info_missing_file_one_line
+      COMMAND ${expect_error} no_such.glb -- $<TARGET_FILE:spherig> info ${CMAKE_BINARY_DIR}/no_such.glb)
+  endif()
+  # spherig bench self-collision, short form (10 fps) on the default character; bad inputs give
+  # exit code 1 and one clear error line.
+  add_test(NAME cli_bench_self_collision_humanoid
+           COMMAND spherig bench self-collision "${SPHERIG_DATA_DIR}/humanoid.glb" --fps 10 --repeat 10
+                   --csv "${play_out}/humanoid_self_collision.csv")
+  add_test(NAME cli_bench_self_collision_json
+           COMMAND spherig bench self-collision "${SPHERIG_DATA_DIR}/humanoid.glb" --fps 5 --repeat 1 --clip clap --json)
+  set_tests_properties(cli_bench_self_collision_json PROPERTIES PASS_REGULAR_EXPRESSION "\"speed_ratio\"")
+  add_test(NAME cli_bench_self_collision_bad_clip
+           COMMAND spherig bench self-collision "${SPHERIG_DATA_DIR}/humanoid.glb" --clip no_such_clip)
+  set_tests_properties(cli_bench_self_collision_bad_clip PROPERTIES WILL_FAIL TRUE)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME cli_bench_self_collision_bad_pair_one_line
+             COMMAND ${expect_error} tail -- $<TARGET_FILE:spherig> bench self-collision
+                     ${SPHERIG_DATA_DIR}/humanoid.glb --fps 5 --exclude left_hand:tail)
+    add_test(NAME cli_bench_self_collision_missing_file_one_line
+             COMMAND ${expect_error} no_such.glb -- $<TARGET_FILE:spherig> bench self-collision
+                     ${CMAKE_BINARY_DIR}/no_such.glb)
+  endif()
   # The default character and its generator (examples/make_humanoid).
   # One process: every case reads the same generated character, made once (several seconds).
   spherig_test(humanoid_tests ONE_PROCESS

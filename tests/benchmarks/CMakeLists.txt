@@ -20,12 +20,12 @@ add_executable(refit_benchmark refit_benchmark.cpp)
 target_include_directories(refit_benchmark PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(refit_benchmark PRIVATE spherig_core Ceres::ceres benchmark::benchmark)
 
-# Exact triangle-level contact between region pairs: rtcCollide vs all pairs of boxes.
-add_executable(exact_contact_benchmark exact_contact_benchmark.cpp)
-target_include_directories(exact_contact_benchmark PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(exact_contact_benchmark PRIVATE spherig_core benchmark::benchmark)
 # Whole-character per-frame update (closed form, Ceres, rigid) vs full-mesh LBS of the same frames.
 add_executable(refit_character_benchmark refit_character_benchmark.cpp)
 target_link_libraries(refit_character_benchmark PRIVATE spherig_skinning spherig_core benchmark::benchmark)
 target_compile_definitions(refit_character_benchmark PRIVATE SPHERIG_DATA_DIR="${SPHERIG_DATA_DIR}"
                            SPHERIG_SHARED_DATA_DIR="${SPHERIG_SHARED_DATA_DIR}")
+# Exact triangle-level contact between region pairs: rtcCollide vs all pairs of boxes.
+add_executable(exact_contact_benchmark exact_contact_benchmark.cpp)
+target_include_directories(exact_contact_benchmark PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(exact_contact_benchmark PRIVATE spherig_core benchmark::benchmark)
