@@ -20,6 +20,9 @@ add_library(spherig_core
   src/sphere_binding.cpp
   src/sphere_refit.cpp
   src/ceres_refine.cpp
+  src/image.cpp
+  src/png_file.cpp
+  src/renderer.cpp
 )
 target_include_directories(spherig_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(spherig_core

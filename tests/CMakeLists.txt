@@ -42,6 +42,9 @@ if(SPHERIG_TESTS)
       lib/sphere_binding_test.cpp
       lib/sphere_refit_test.cpp
       lib/ceres_refine_test.cpp
+      lib/image_test.cpp
+      lib/png_file_test.cpp
+      lib/renderer_test.cpp
       support/allocation_counter.cpp
     LIBS spherig_core)
   spherig_test(skinning_tests
