@@ -6,6 +6,7 @@ add_executable(spherig
   spherig/cmd_fit.cpp
   spherig/cmd_regions.cpp
   spherig/cmd_play.cpp
+  spherig/cmd_render.cpp
   spherig/fit_options.cpp
   spherig/cli_util.cpp
 )

@@ -22,4 +22,8 @@ void add_play_command(CLI::App& app, int& exit_code);
 // Adds `spherig regions FILE`.
 void add_regions_command(CLI::App& app, int& exit_code);
 
+// Adds `spherig render FILE [--spheres S] [--clip C [--time T | --sheet N]] [--turntable N]
+// [--view V] [--size N] [--spp N] [--translucent] -o out.png`.
+void add_render_command(CLI::App& app, int& exit_code);
+
 }  // namespace spherig::cli

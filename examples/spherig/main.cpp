@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   spherig::cli::add_regions_command(app, exit_code);
   spherig::cli::add_fit_command(app, exit_code);
   spherig::cli::add_play_command(app, exit_code);
+  spherig::cli::add_render_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,297 @@
+// `spherig render FILE [--spheres spheres.json] [--clip C [--time T | --sheet N]] [--turntable N]
+// [--view front|side|threequarter] [--size 1024] [--spp 1] [--translucent] -o out.png`: pictures
+// of the mesh and its spheres without a GPU (renderer.h). Spheres are loaded from spherig fit's
+// files or fitted now; at a clip time the full mesh is skinned for the picture and the spheres
+// are refitted by the per-frame runtime (character_refit.h). Spheres are coloured by region,
+// spheres in self-contact (sphere_collider.h, default filter) in magenta, and the METRICS.md
+// surface samples farther than --uncovered % of D outside every sphere drawn as red dots.
+// --sheet and --turntable tile their frames into one PNG grid. Docs: docs/render.md.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "cli_util.h"
+#include "commands.h"
+#include "fit_options.h"
+#include "spherig/character_fit.h"
+#include "spherig/character_refit.h"
+#include "spherig/collision_filter.h"
+#include "spherig/gltf_loader.h"
+#include "spherig/metrics.h"
+#include "spherig/png_file.h"
+#include "spherig/renderer.h"
+#include "spherig/skinning.h"
+#include "spherig/sphere_collider.h"
+#include "spherig/sphere_file.h"
+#include "spherig/surface_sampling.h"
+
+namespace spherig::cli {
+namespace {
+
+struct RenderCommand {
+  std::string file;
+  std::string spheres;
+  std::string clip;
+  double time = NAN;
+  std::string view = "threequarter";
+  uint32_t size = 1024;
+  uint32_t spp = 1;
+  bool translucent = false;
+  uint32_t sheet = 0;
+  uint32_t turntable = 0;
+  double uncovered = 0.5;  // % of D
+  std::string output;
+  FitArguments fit;
+};
+
+int fail(const std::string& message) {
+  std::fprintf(stderr, "spherig render: %s\n", message.c_str());
+  return 1;
+}
+
+// One frame to draw: a clip time (clip == nullptr: the rest pose) and a camera yaw.
+struct Frame {
+  const Clip* clip = nullptr;
+  float time = 0.0f;
+  float yaw = 0.0f;
+};
+
+// Everything the frames share; pose() refits and skins one frame into mesh / spheres.
+class Scene {
+ public:
+  Scene(const Character& character, CharacterRefit refit, SphereCollider collider, std::vector<uint32_t> colours,
+        std::vector<SurfaceSample> samples, float tolerance)
+      : character_(character), refit_(std::move(refit)), collider_(std::move(collider)), colours_(std::move(colours)),
+        samples_(std::move(samples)), tolerance_(tolerance) {
+    mesh_.triangles = character.bind_mesh.triangles;
+    mesh_.positions.resize(character.vertex_count());
+    sample_points_.resize(samples_.size());
+    contacts_.resize(collider_.contact_bound());
+    summary_.resize(collider_.region_pair_bound());
+    contact_flags_.resize(colours_.size());
+  }
+
+  Status pose(const Frame& f) {
+    if (Status s = refit_.update(f.clip, f.time, TimeWrap::kClamp); !s) return s;
+    skin_positions(character_, refit_.pose().skinning, mesh_.positions);
+    return {};
+  }
+
+  // Bounding box of the posed mesh and spheres.
+  void extend_box(glm::vec3& lo, glm::vec3& hi) const {
+    for (const glm::vec3& p : mesh_.positions) {
+      lo = glm::min(lo, p);
+      hi = glm::max(hi, p);
+    }
+    for (const Sphere& s : refit_.spheres()) {
+      lo = glm::min(lo, s.center - s.radius);
+      hi = glm::max(hi, s.center + s.radius);
+    }
+  }
+
+  // Contacts and uncovered samples of the posed frame; the scene to render.
+  Result<RenderScene> scene(uint32_t& contacts, uint32_t& uncovered) {
+    const std::span<const Sphere> spheres = refit_.spheres();
+    auto counts = collider_.collide_self(spheres, {}, contacts_, summary_);
+    if (!counts) return Error{counts.error().message};
+    std::fill(contact_flags_.begin(), contact_flags_.end(), uint8_t(0));
+    for (uint32_t i = 0; i < counts.value().contacts; ++i) contact_flags_[contacts_[i].a] = contact_flags_[contacts_[i].b] = 1;
+    contacts = uint32_t(std::count(contact_flags_.begin(), contact_flags_.end(), uint8_t(1)));
+    evaluate_samples(mesh_.positions, mesh_.triangles, samples_, sample_points_);
+    uncovered_.clear();
+    for (const glm::vec3& p : sample_points_) {
+      float gap = INFINITY;
+      for (const Sphere& s : spheres) gap = std::min(gap, glm::distance(p, s.center) - s.radius);
+      if (gap > tolerance_) uncovered_.push_back(p);
+    }
+    uncovered = uint32_t(uncovered_.size());
+    RenderScene scene;
+    scene.mesh = &mesh_;
+    scene.spheres = spheres;
+    scene.sphere_colour = colours_;
+    scene.sphere_contact = contact_flags_;
+    scene.points = uncovered_;
+    return scene;
+  }
+
+  uint32_t sphere_count() const { return uint32_t(colours_.size()); }
+
+ private:
+  const Character& character_;
+  CharacterRefit refit_;
+  SphereCollider collider_;
+  std::vector<uint32_t> colours_;
+  std::vector<SurfaceSample> samples_;
+  float tolerance_;
+  TriangleMesh mesh_;
+  std::vector<glm::vec3> sample_points_, uncovered_;
+  std::vector<Contact> contacts_;
+  std::vector<RegionPairContact> summary_;
+  std::vector<uint8_t> contact_flags_;
+};
+
+int run_render(const RenderCommand& cmd) {
+  View view;
+  if (cmd.view == "front") view = View::kFront;
+  else if (cmd.view == "side") view = View::kSide;
+  else if (cmd.view == "threequarter") view = View::kThreeQuarter;
+  else return fail("--view " + cmd.view + ": expected front, side or threequarter");
+  if (cmd.size < 16 || cmd.size > 8192) return fail("--size " + std::to_string(cmd.size) + ": must be in 16..8192");
+  if (cmd.spp < 1 || cmd.spp > 256) return fail("--spp " + std::to_string(cmd.spp) + ": must be in 1..256");
+  if (cmd.sheet > 64 || cmd.turntable > 64) return fail("--sheet and --turntable take at most 64 frames");
+  if (cmd.sheet > 0 && cmd.turntable > 0) return fail("--sheet and --turntable exclude each other");
+  if (cmd.sheet > 0 && cmd.clip.empty()) return fail("--sheet needs --clip");
+  if (cmd.sheet > 0 && !std::isnan(cmd.time)) return fail("--sheet spans the whole clip: drop --time");
+  if (cmd.turntable > 0 && !cmd.clip.empty()) return fail("--turntable shows the rest fit: drop --clip");
+  if (!std::isnan(cmd.time) && cmd.clip.empty()) return fail("--time needs --clip");
+  if (!std::isnan(cmd.time) && !std::isfinite(cmd.time)) return fail("--time: must be finite");
+  if (!(cmd.uncovered >= 0.0) || !std::isfinite(cmd.uncovered)) return fail("--uncovered: must be >= 0");
+
+  auto loaded = load_character(cmd.file);
+  if (!loaded) return fail(loaded.error().message);
+  const Character& character = loaded.value();
+  const Clip* clip = nullptr;
+  if (!cmd.clip.empty()) {
+    clip = find_clip(character, cmd.clip);
+    if (!clip)
+      return fail(cmd.file + ": no clip named or numbered \"" + cmd.clip + "\" (" +
+                  std::to_string(character.clips.size()) + " clips)");
+  }
+
+  // Regions of the character: colours and the self-collision filter.
+  RegionMap regions;
+  std::vector<uint32_t> triangle_region;
+  character_regions(character, regions, triangle_region);
+  SphereBinding binding;
+  std::vector<uint32_t> sphere_joint, sphere_region;
+  if (!cmd.spheres.empty()) {
+    auto s = load_spheres(cmd.spheres, character);
+    if (!s) return fail(s.error().message);
+    for (const FittedSphere& fs : s.value().file.set.spheres) {
+      const std::string& name = s.value().file.region_names.at(fs.region);
+      const auto it = std::find_if(regions.regions.begin(), regions.regions.end(),
+                                   [&](const Region& r) { return r.name == name; });
+      if (it == regions.regions.end()) return fail(cmd.spheres + ": region " + name + " is not a region of " + cmd.file);
+      sphere_region.push_back(uint32_t(it - regions.regions.begin()));
+    }
+    binding = std::move(s.value().binding);
+    sphere_joint = std::move(s.value().sphere_joint);
+  } else {
+    auto options = parse_fit_arguments(cmd.fit);
+    if (!options) return fail(options.error().message);
+    auto fitted = fit_character(character, options.value());
+    if (!fitted) return fail(cmd.file + ": " + fitted.error().message);
+    auto b = bind_spheres(character.bind_mesh, fitted.value().body.set);
+    if (!b) return fail(cmd.file + ": " + b.error().message);
+    binding = std::move(b).value();
+    sphere_joint = fitted.value().sphere_joint;
+    for (const FittedSphere& fs : fitted.value().body.set.spheres) sphere_region.push_back(fs.region);
+  }
+  std::vector<int32_t> parents;
+  for (const Region& r : regions.regions) parents.push_back(r.parent);
+  auto filter = CollisionFilter::create(parents);
+  if (!filter) return fail(cmd.file + ": regions: " + filter.error().message);
+  auto collider = SphereCollider::create(sphere_region, sphere_joint, std::move(filter).value());
+  if (!collider) return fail(collider.error().message);
+
+  // D and the surface samples from the rest pose (METRICS.md).
+  TriangleMesh rest_mesh;
+  rest_mesh.triangles = character.bind_mesh.triangles;
+  rest_mesh.positions.resize(character.vertex_count());
+  Pose rest_pose = make_pose(character);
+  sample_pose(character, nullptr, 0.0f, TimeWrap::kClamp, rest_pose);
+  skin_positions(character, rest_pose.skinning, rest_mesh.positions);
+  const float diagonal = bounding_box_diagonal(rest_mesh);
+  auto samples = sample_surface(rest_mesh, kMetricsSurfaceSamples, kMetricsSurfaceSeed);
+  if (!samples) return fail(cmd.file + ": rest-pose samples: " + samples.error().message);
+
+  auto refit = CharacterRefit::create(character, std::move(binding), sphere_joint, {});
+  if (!refit) return fail(refit.error().message);
+  Scene scene(character, std::move(refit).value(), std::move(collider).value(), sphere_region,
+              std::move(samples).value(), float(cmd.uncovered / 100.0) * diagonal);
+
+  std::vector<Frame> frames;
+  if (cmd.sheet > 0) {
+    for (uint32_t k = 0; k < cmd.sheet; ++k)
+      frames.push_back({clip, float(double(clip->start) + double(clip->duration) * k / std::max(1u, cmd.sheet - 1)), 0.0f});
+  } else if (cmd.turntable > 0) {
+    for (uint32_t k = 0; k < cmd.turntable; ++k) frames.push_back({nullptr, 0.0f, 360.0f * float(k) / float(cmd.turntable)});
+  } else {
+    frames.push_back({clip, clip ? float(std::isnan(cmd.time) ? clip->start : cmd.time) : 0.0f, 0.0f});
+  }
+
+  // One box over every frame: a sheet keeps the character's motion in a fixed frame.
+  glm::vec3 lo(INFINITY), hi(-INFINITY);
+  for (const Frame& f : frames) {
+    if (Status s = scene.pose(f); !s) return fail("t " + std::to_string(f.time) + ": " + s.message());
+    scene.extend_box(lo, hi);
+  }
+  RenderOptions options;
+  options.width = options.height = cmd.size;
+  options.samples_per_pixel = cmd.spp;
+  options.translucent_mesh = cmd.translucent;
+
+  const bool tty = stderr_is_tty();
+  std::vector<Image> images;
+  double render_ms = 0.0;
+  for (size_t i = 0; i < frames.size(); ++i) {
+    const Frame& f = frames[i];
+    if (Status s = scene.pose(f); !s) return fail("t " + std::to_string(f.time) + ": " + s.message());
+    uint32_t contacts = 0, uncovered = 0;
+    auto what = scene.scene(contacts, uncovered);
+    if (!what) return fail(what.error().message);
+    const Camera camera = frame_camera(view, lo, hi, 1.0f, f.yaw);
+    const auto start = std::chrono::steady_clock::now();
+    auto image = render(what.value(), camera, options);
+    render_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    if (!image) return fail(image.error().message);
+    images.push_back(std::move(image).value());
+    std::printf("frame %zu: %s t %.4g yaw %.4g: %u spheres, %u in contact, %u uncovered samples (> %.3g %% of D)\n", i,
+                f.clip ? f.clip->name.c_str() : "rest", double(f.time), double(f.yaw), scene.sphere_count(), contacts,
+                uncovered, cmd.uncovered);
+    if (tty) std::fprintf(stderr, "\rframe %zu/%zu ", i + 1, frames.size());
+  }
+  if (tty) std::fprintf(stderr, "\r%40s\r", "");
+
+  Image out;
+  if (images.size() == 1) {
+    out = std::move(images[0]);
+  } else {
+    const uint32_t columns = uint32_t(std::ceil(std::sqrt(double(images.size()))));
+    auto sheet = tile_images(images, columns, 4, {255, 255, 255});
+    if (!sheet) return fail(sheet.error().message);
+    out = std::move(sheet).value();
+  }
+  if (Status s = write_png(cmd.output, out); !s) return fail(s.message());
+  std::printf("wrote %s (%ux%u, %zu frame%s of %ux%u, %u spp): render %.0f ms per frame\n", cmd.output.c_str(), out.width,
+              out.height, images.size(), images.size() == 1 ? "" : "s", cmd.size, cmd.size, cmd.spp,
+              render_ms / double(images.size()));
+  return 0;
+}
+
+}  // namespace
+
+void add_render_command(CLI::App& app, int& exit_code) {
+  auto* cmd = app.add_subcommand("render", "Ray-trace a PNG of the mesh and its spheres (no GPU)");
+  auto* c = new RenderCommand;
+  cmd->add_option("file", c->file, "glTF 2.0 file (.gltf or .glb)")->required();
+  cmd->add_option("--spheres", c->spheres, "sphere file from spherig fit (default: fit now with the fit options)");
+  cmd->add_option("--clip", c->clip, "clip name or index (default: the rest pose)");
+  cmd->add_option("--time", c->time, "clip time in seconds (default: the clip's start)");
+  cmd->add_option("--view", c->view, "front, side or threequarter")->capture_default_str();
+  cmd->add_option("--size", c->size, "image width and height in pixels (per frame)")->capture_default_str();
+  cmd->add_option("--spp", c->spp, "samples per pixel (jittered when > 1)")->capture_default_str();
+  cmd->add_flag("--translucent", c->translucent, "translucent mesh: the spheres inside show");
+  cmd->add_option("--sheet", c->sheet, "contact sheet: N frames evenly across the clip, one PNG grid");
+  cmd->add_option("--turntable", c->turntable, "N views of the rest fit around the vertical axis, one PNG grid");
+  cmd->add_option("--uncovered", c->uncovered, "red dots: samples farther than this % of D outside every sphere")
+      ->capture_default_str();
+  cmd->add_option("-o,--output", c->output, "PNG file")->required();
+  add_fit_arguments(*cmd, c->fit);
+  cmd->callback([c, &exit_code] { exit_code = run_render(*c); });
+}
+
+}  // namespace spherig::cli
