@@ -55,6 +55,7 @@ if(SPHERIG_TESTS)
       skinning/skinning_test.cpp
       skinning/character_refit_test.cpp
       skinning/sphere_file_test.cpp
+      skinning/render_character_test.cpp
       support/allocation_counter.cpp
     LIBS spherig_skinning spherig_core nlohmann_json::nlohmann_json)
   include(reference/threejs.cmake)
@@ -125,6 +126,54 @@ if(SPHERIG_TESTS)
                      --spheres "${play_out}/humanoid_spheres.json" -o "${play_out}/never.csv")
     set_tests_properties(cli_play_foreign_spheres PROPERTIES WILL_FAIL TRUE FIXTURES_REQUIRED humanoid_spheres)
   endif()
+
+  # spherig render on the default character: each picture is decoded and checked for its size
+  # and content (png_check), the same command twice gives the same bytes, bad options fail
+  # with one line naming the option. Sphere pixels vs projections: skinning/render_character_test.
+  add_executable(png_check examples/png_check.cpp)
+  set(render_out "${CMAKE_BINARY_DIR}/render")
+  file(MAKE_DIRECTORY "${render_out}")
+  set(humanoid "${SPHERIG_DATA_DIR}/humanoid.glb")
+  set(render_cases
+      "rest|--view,front"
+      "rest_again|--view,front"
+      "spheres_file|--spheres,${play_out}/humanoid_spheres.json,--translucent,--spp,2"
+      "clip|--clip,hands_on_hips,--time,1.5,--view,side"
+      "sheet|--clip,walk,--sheet,4"
+      "turntable|--turntable,3,--translucent")
+  foreach(entry ${render_cases})
+    string(REPLACE "|" ";" parts "${entry}")
+    list(GET parts 0 name)
+    list(GET parts 1 args)
+    string(REPLACE "," ";" args "${args}")
+    add_test(NAME cli_render_${name} COMMAND spherig render "${humanoid}" ${args} --size 128 -o "${render_out}/${name}.png")
+    set_tests_properties(cli_render_${name} PROPERTIES FIXTURES_SETUP render_${name})
+  endforeach()
+  set_tests_properties(cli_render_spheres_file PROPERTIES FIXTURES_REQUIRED humanoid_spheres)
+  # Grids: 4 frames in 2 columns, 3 in 2 (128-pixel tiles, 4-pixel gaps).
+  foreach(check "rest|128|128" "spheres_file|128|128" "clip|128|128" "sheet|268|268" "turntable|268|268")
+    string(REPLACE "|" ";" parts "${check}")
+    list(GET parts 0 name)
+    list(GET parts 1 w)
+    list(GET parts 2 h)
+    add_test(NAME cli_render_${name}_png COMMAND png_check "${render_out}/${name}.png" ${w} ${h})
+    set_tests_properties(cli_render_${name}_png PROPERTIES FIXTURES_REQUIRED render_${name})
+  endforeach()
+  add_test(NAME cli_render_deterministic
+           COMMAND ${CMAKE_COMMAND} -E compare_files "${render_out}/rest.png" "${render_out}/rest_again.png")
+  set_tests_properties(cli_render_deterministic PROPERTIES FIXTURES_REQUIRED "render_rest;render_rest_again")
+  foreach(bad "size|--size,0|--size 0: must be in 16..8192"
+              "view|--view,top|--view top: expected front, side or threequarter"
+              "sheet_without_clip|--sheet,4|--sheet needs --clip"
+              "clip|--clip,no_such_clip|no clip named or numbered \"no_such_clip\"")
+    string(REPLACE "|" ";" parts "${bad}")
+    list(GET parts 0 name)
+    list(GET parts 1 args)
+    list(GET parts 2 message)
+    string(REPLACE "," ";" args "${args}")
+    add_test(NAME cli_render_bad_${name} COMMAND spherig render "${humanoid}" ${args} -o "${render_out}/never.png")
+    set_tests_properties(cli_render_bad_${name} PROPERTIES PASS_REGULAR_EXPRESSION "^spherig render: [^\n]*${message}[^\n]*\n$")
+  endforeach()
 
   # The default character and its generator (examples/make_humanoid).
   # One process: every case reads the same generated character, made once (several seconds).
