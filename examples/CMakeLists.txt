@@ -7,6 +7,8 @@ add_executable(spherig
   spherig/cmd_regions.cpp
   spherig/cmd_play.cpp
   spherig/cmd_render.cpp
+  spherig/cmd_export.cpp
+  spherig/sphere_setup.cpp
   spherig/fit_options.cpp
   spherig/cli_util.cpp
 )

@@ -8,6 +8,7 @@ add_library(spherig_skinning
   src/character_fit.cpp
   src/character_refit.cpp
   src/sphere_file.cpp
+  src/gltf_export.cpp
 )
 target_include_directories(spherig_skinning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(spherig_skinning

@@ -16,16 +16,13 @@
 #include "cli_util.h"
 #include "commands.h"
 #include "fit_options.h"
-#include "spherig/character_fit.h"
+#include "sphere_setup.h"
 #include "spherig/character_refit.h"
-#include "spherig/collision_filter.h"
 #include "spherig/gltf_loader.h"
 #include "spherig/metrics.h"
 #include "spherig/png_file.h"
 #include "spherig/renderer.h"
 #include "spherig/skinning.h"
-#include "spherig/sphere_collider.h"
-#include "spherig/sphere_file.h"
 #include "spherig/surface_sampling.h"
 
 namespace spherig::cli {
@@ -62,16 +59,14 @@ struct Frame {
 // Everything the frames share; pose() refits and skins one frame into mesh / spheres.
 class Scene {
  public:
-  Scene(const Character& character, CharacterRefit refit, SphereCollider collider, std::vector<uint32_t> colours,
-        std::vector<SurfaceSample> samples, float tolerance)
-      : character_(character), refit_(std::move(refit)), collider_(std::move(collider)), colours_(std::move(colours)),
-        samples_(std::move(samples)), tolerance_(tolerance) {
+  Scene(const Character& character, CharacterRefit refit, CharacterSpheres& spheres, std::vector<SurfaceSample> samples,
+        float tolerance)
+      : character_(character), refit_(std::move(refit)), spheres_(spheres), samples_(std::move(samples)),
+        tolerance_(tolerance) {
     mesh_.triangles = character.bind_mesh.triangles;
     mesh_.positions.resize(character.vertex_count());
     sample_points_.resize(samples_.size());
-    contacts_.resize(collider_.contact_bound());
-    summary_.resize(collider_.region_pair_bound());
-    contact_flags_.resize(colours_.size());
+    contact_flags_.resize(spheres.sphere_region.size());
   }
 
   Status pose(const Frame& f) {
@@ -95,10 +90,7 @@ class Scene {
   // Contacts and uncovered samples of the posed frame; the scene to render.
   Result<RenderScene> scene(uint32_t& contacts, uint32_t& uncovered) {
     const std::span<const Sphere> spheres = refit_.spheres();
-    auto counts = collider_.collide_self(spheres, {}, contacts_, summary_);
-    if (!counts) return Error{counts.error().message};
-    std::fill(contact_flags_.begin(), contact_flags_.end(), uint8_t(0));
-    for (uint32_t i = 0; i < counts.value().contacts; ++i) contact_flags_[contacts_[i].a] = contact_flags_[contacts_[i].b] = 1;
+    if (Status s = contact_flags(spheres_, spheres, contacts_, summary_, contact_flags_); !s) return Error{s.message()};
     contacts = uint32_t(std::count(contact_flags_.begin(), contact_flags_.end(), uint8_t(1)));
     evaluate_samples(mesh_.positions, mesh_.triangles, samples_, sample_points_);
     uncovered_.clear();
@@ -111,19 +103,18 @@ class Scene {
     RenderScene scene;
     scene.mesh = &mesh_;
     scene.spheres = spheres;
-    scene.sphere_colour = colours_;
+    scene.sphere_colour = spheres_.sphere_region;
     scene.sphere_contact = contact_flags_;
     scene.points = uncovered_;
     return scene;
   }
 
-  uint32_t sphere_count() const { return uint32_t(colours_.size()); }
+  uint32_t sphere_count() const { return uint32_t(spheres_.sphere_region.size()); }
 
  private:
   const Character& character_;
   CharacterRefit refit_;
-  SphereCollider collider_;
-  std::vector<uint32_t> colours_;
+  CharacterSpheres& spheres_;
   std::vector<SurfaceSample> samples_;
   float tolerance_;
   TriangleMesh mesh_;
@@ -161,41 +152,9 @@ int run_render(const RenderCommand& cmd) {
                   std::to_string(character.clips.size()) + " clips)");
   }
 
-  // Regions of the character: colours and the self-collision filter.
-  RegionMap regions;
-  std::vector<uint32_t> triangle_region;
-  character_regions(character, regions, triangle_region);
-  SphereBinding binding;
-  std::vector<uint32_t> sphere_joint, sphere_region;
-  if (!cmd.spheres.empty()) {
-    auto s = load_spheres(cmd.spheres, character);
-    if (!s) return fail(s.error().message);
-    for (const FittedSphere& fs : s.value().file.set.spheres) {
-      const std::string& name = s.value().file.region_names.at(fs.region);
-      const auto it = std::find_if(regions.regions.begin(), regions.regions.end(),
-                                   [&](const Region& r) { return r.name == name; });
-      if (it == regions.regions.end()) return fail(cmd.spheres + ": region " + name + " is not a region of " + cmd.file);
-      sphere_region.push_back(uint32_t(it - regions.regions.begin()));
-    }
-    binding = std::move(s.value().binding);
-    sphere_joint = std::move(s.value().sphere_joint);
-  } else {
-    auto options = parse_fit_arguments(cmd.fit);
-    if (!options) return fail(options.error().message);
-    auto fitted = fit_character(character, options.value());
-    if (!fitted) return fail(cmd.file + ": " + fitted.error().message);
-    auto b = bind_spheres(character.bind_mesh, fitted.value().body.set);
-    if (!b) return fail(cmd.file + ": " + b.error().message);
-    binding = std::move(b).value();
-    sphere_joint = fitted.value().sphere_joint;
-    for (const FittedSphere& fs : fitted.value().body.set.spheres) sphere_region.push_back(fs.region);
-  }
-  std::vector<int32_t> parents;
-  for (const Region& r : regions.regions) parents.push_back(r.parent);
-  auto filter = CollisionFilter::create(parents);
-  if (!filter) return fail(cmd.file + ": regions: " + filter.error().message);
-  auto collider = SphereCollider::create(sphere_region, sphere_joint, std::move(filter).value());
-  if (!collider) return fail(collider.error().message);
+  auto made = character_spheres(character, cmd.spheres, cmd.fit);
+  if (!made) return fail(made.error().message);
+  CharacterSpheres& spheres = made.value();
 
   // D and the surface samples from the rest pose (METRICS.md).
   TriangleMesh rest_mesh;
@@ -208,10 +167,10 @@ int run_render(const RenderCommand& cmd) {
   auto samples = sample_surface(rest_mesh, kMetricsSurfaceSamples, kMetricsSurfaceSeed);
   if (!samples) return fail(cmd.file + ": rest-pose samples: " + samples.error().message);
 
-  auto refit = CharacterRefit::create(character, std::move(binding), sphere_joint, {});
+  auto refit = CharacterRefit::create(character, spheres.binding, spheres.sphere_joint, {});
   if (!refit) return fail(refit.error().message);
-  Scene scene(character, std::move(refit).value(), std::move(collider).value(), sphere_region,
-              std::move(samples).value(), float(cmd.uncovered / 100.0) * diagonal);
+  Scene scene(character, std::move(refit).value(), spheres, std::move(samples).value(),
+              float(cmd.uncovered / 100.0) * diagonal);
 
   std::vector<Frame> frames;
   if (cmd.sheet > 0) {

@@ -26,4 +26,7 @@ void add_regions_command(CLI::App& app, int& exit_code);
 // [--view V] [--size N] [--spp N] [--translucent] -o out.png`.
 void add_render_command(CLI::App& app, int& exit_code);
 
+// Adds `spherig export FILE [--spheres S] [--clip NAME|all] [--fps F] -o out.glb`.
+void add_export_command(CLI::App& app, int& exit_code);
+
 }  // namespace spherig::cli

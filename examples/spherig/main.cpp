@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   spherig::cli::add_fit_command(app, exit_code);
   spherig::cli::add_play_command(app, exit_code);
   spherig::cli::add_render_command(app, exit_code);
+  spherig::cli::add_export_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,113 @@
+// `spherig export FILE [--spheres spheres.json] [--clip NAME|all] [--fps 30] -o out.glb`: the
+// character with its spheres as an animated binary glTF (gltf_export.h): every clip's frames at
+// t = start + k / fps (end inclusive, as spherig play) refitted by the per-frame runtime, with
+// the spheres in self-contact on each frame (default filter) switched to the contact material.
+// Docs: docs/render.md ("Animated glTF").
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "cli_util.h"
+#include "commands.h"
+#include "fit_options.h"
+#include "sphere_setup.h"
+#include "spherig/character_refit.h"
+#include "spherig/gltf_export.h"
+#include "spherig/gltf_loader.h"
+
+namespace spherig::cli {
+namespace {
+
+struct ExportCommand {
+  std::string file;
+  std::string spheres;
+  std::string clip = "all";
+  double fps = 30.0;
+  std::string output;
+  FitArguments fit;
+};
+
+int fail(const std::string& message) {
+  std::fprintf(stderr, "spherig export: %s\n", message.c_str());
+  return 1;
+}
+
+int run_export(const ExportCommand& cmd) {
+  if (!(cmd.fps > 0.0) || !std::isfinite(cmd.fps) || cmd.fps > 1000.0)
+    return fail("--fps " + std::to_string(cmd.fps) + ": must be in (0, 1000]");
+  auto loaded = load_character(cmd.file);
+  if (!loaded) return fail(loaded.error().message);
+  const Character& character = loaded.value();
+  std::vector<const Clip*> clips;
+  if (cmd.clip == "all") {
+    for (const Clip& c : character.clips) clips.push_back(&c);
+  } else if (const Clip* c = find_clip(character, cmd.clip)) {
+    clips.push_back(c);
+  } else {
+    return fail(cmd.file + ": no clip named or numbered \"" + cmd.clip + "\" (" +
+                std::to_string(character.clips.size()) + " clips)");
+  }
+  auto made = character_spheres(character, cmd.spheres, cmd.fit);
+  if (!made) return fail(made.error().message);
+  CharacterSpheres& spheres = made.value();
+  auto refit = CharacterRefit::create(character, spheres.binding, spheres.sphere_joint, {});
+  if (!refit) return fail(refit.error().message);
+  CharacterRefit& runtime = refit.value();
+  const size_t n = spheres.sphere_region.size();
+
+  SphereExport e;
+  e.rest = spheres.binding.rest;
+  e.colour = spheres.sphere_region;
+  for (uint32_t r : spheres.sphere_region) e.names.push_back(spheres.regions.regions[r].name);
+  std::vector<Contact> scratch;
+  std::vector<RegionPairContact> summary;
+  e.rest_contact.resize(n);
+  if (Status s = contact_flags(spheres, e.rest, scratch, summary, e.rest_contact); !s) return fail("rest: " + s.message());
+  uint32_t contact_frames = 0, frames_total = 0;
+  for (const Clip* clip : clips) {
+    SphereClipTrack t;
+    t.animation = clip->source;
+    runtime.reset();
+    const uint32_t frames = uint32_t(std::floor(double(clip->duration) * cmd.fps + 1e-6)) + 1;
+    std::vector<uint8_t> flags(n);
+    for (uint32_t k = 0; k < frames; ++k) {
+      const float time = float(double(clip->start) + double(k) / cmd.fps);
+      if (!t.times.empty() && !(time > t.times.back())) continue;  // rounding: keep times increasing
+      if (Status s = runtime.update(clip, time, TimeWrap::kClamp); !s)
+        return fail(clip->name + " frame " + std::to_string(k) + ": " + s.message());
+      if (Status s = contact_flags(spheres, runtime.spheres(), scratch, summary, flags); !s)
+        return fail(clip->name + " frame " + std::to_string(k) + ": " + s.message());
+      t.times.push_back(time);
+      t.spheres.insert(t.spheres.end(), runtime.spheres().begin(), runtime.spheres().end());
+      t.contact.insert(t.contact.end(), flags.begin(), flags.end());
+      for (uint8_t f : flags)
+        if (f) {
+          ++contact_frames;
+          break;
+        }
+    }
+    frames_total += uint32_t(t.times.size());
+    e.clips.push_back(std::move(t));
+  }
+  if (Status s = export_gltf_with_spheres(cmd.file, e, cmd.output); !s) return fail(s.message());
+  std::printf("wrote %s: %zu spheres, %zu clips, %u frames (%u with contacts) at %.4g fps\n", cmd.output.c_str(), n,
+              clips.size(), frames_total, contact_frames, cmd.fps);
+  return 0;
+}
+
+}  // namespace
+
+void add_export_command(CLI::App& app, int& exit_code) {
+  auto* cmd = app.add_subcommand("export", "Write the character with its animated spheres as a binary glTF");
+  auto* c = new ExportCommand;
+  cmd->add_option("file", c->file, "glTF 2.0 file (.gltf or .glb)")->required();
+  cmd->add_option("--spheres", c->spheres, "sphere file from spherig fit (default: fit now with the fit options)");
+  cmd->add_option("--clip", c->clip, "clip name or index, or all")->capture_default_str();
+  cmd->add_option("--fps", c->fps, "sphere keyframes per second of clip time")->capture_default_str();
+  cmd->add_option("-o,--output", c->output, "binary glTF file (.glb)")->required();
+  add_fit_arguments(*cmd, c->fit);
+  cmd->callback([c, &exit_code] { exit_code = run_export(*c); });
+}
+
+}  // namespace spherig::cli

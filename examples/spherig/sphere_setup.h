@@ -1,0 +1,35 @@
+// The spheres of a character for the picture and export commands: loaded from spherig fit's
+// files or fitted now, with each sphere's region (an index into the character's regions) and
+// a self-collision query over them with the default filter.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "fit_options.h"
+#include "spherig/character.h"
+#include "spherig/regions.h"
+#include "spherig/result.h"
+#include "spherig/sphere_binding.h"
+#include "spherig/sphere_collider.h"
+
+namespace spherig::cli {
+
+struct CharacterSpheres {
+  RegionMap regions;                   // character_regions of the character
+  SphereBinding binding;
+  std::vector<uint32_t> sphere_joint;  // skeleton node per sphere (rigid mode)
+  std::vector<uint32_t> sphere_region; // index into regions.regions per sphere
+  SphereCollider collider;             // self contacts, default filter (kDefaultFilterHops)
+};
+
+// Loads `spheres_path` (when not empty; its region names must be regions of the character) or
+// fits with `fit`. Errors name the file or the option.
+Result<CharacterSpheres> character_spheres(const Character& character, const std::string& spheres_path,
+                                           const FitArguments& fit);
+
+// Per sphere 1 when in self-contact with another sphere this frame (flags.size() == spheres).
+Status contact_flags(CharacterSpheres& s, std::span<const Sphere> spheres, std::vector<Contact>& scratch,
+                     std::vector<RegionPairContact>& summary, std::span<uint8_t> flags);
+
+}  // namespace spherig::cli
