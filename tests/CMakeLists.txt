@@ -56,8 +56,9 @@ if(SPHERIG_TESTS)
       skinning/character_refit_test.cpp
       skinning/sphere_file_test.cpp
       skinning/render_character_test.cpp
+      skinning/gltf_export_test.cpp
       support/allocation_counter.cpp
-    LIBS spherig_skinning spherig_core nlohmann_json::nlohmann_json)
+    LIBS spherig_skinning spherig_core nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)
   include(reference/threejs.cmake)
 endif()
 
@@ -174,6 +175,8 @@ if(SPHERIG_TESTS)
     add_test(NAME cli_render_bad_${name} COMMAND spherig render "${humanoid}" ${args} -o "${render_out}/never.png")
     set_tests_properties(cli_render_bad_${name} PROPERTIES PASS_REGULAR_EXPRESSION "^spherig render: [^\n]*${message}[^\n]*\n$")
   endforeach()
+
+  include(reference/gltf_validator.cmake)
 
   # The default character and its generator (examples/make_humanoid).
   # One process: every case reads the same generated character, made once (several seconds).
