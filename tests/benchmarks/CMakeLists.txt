@@ -25,3 +25,8 @@ add_executable(refit_character_benchmark refit_character_benchmark.cpp)
 target_link_libraries(refit_character_benchmark PRIVATE spherig_skinning spherig_core benchmark::benchmark)
 target_compile_definitions(refit_character_benchmark PRIVATE SPHERIG_DATA_DIR="${SPHERIG_DATA_DIR}"
                            SPHERIG_SHARED_DATA_DIR="${SPHERIG_SHARED_DATA_DIR}")
+
+# Renderer: ms per frame of the humanoid rest fit by size, spp, translucency; sphere cost ratio.
+add_executable(render_benchmark render_benchmark.cpp)
+target_link_libraries(render_benchmark PRIVATE spherig_skinning spherig_core benchmark::benchmark)
+target_compile_definitions(render_benchmark PRIVATE SPHERIG_DATA_DIR="${SPHERIG_DATA_DIR}")
