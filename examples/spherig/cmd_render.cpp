@@ -193,6 +193,18 @@ int run_render(const RenderCommand& cmd) {
   options.samples_per_pixel = cmd.spp;
   options.translucent_mesh = cmd.translucent;
 
+  // The legend: region names with their palette colour (as in the picture's sphere colours).
+  auto hex = [](const glm::vec3& c) {
+    char buf[8];
+    std::snprintf(buf, sizeof buf, "#%02x%02x%02x", unsigned(std::lround(255 * c.r)) & 255u,
+                  unsigned(std::lround(255 * c.g)) & 255u, unsigned(std::lround(255 * c.b)) & 255u);
+    return std::string(buf);
+  };
+  std::printf("colours:");
+  for (size_t r = 0; r < spheres.regions.regions.size(); ++r)
+    std::printf(" %s %s", spheres.regions.regions[r].name.c_str(), hex(palette_colour(uint32_t(r))).c_str());
+  std::printf("; contact %s, uncovered samples %s\n", hex(kContactColour).c_str(), hex(kPointColour).c_str());
+
   const bool tty = stderr_is_tty();
   std::vector<Image> images;
   double render_ms = 0.0;

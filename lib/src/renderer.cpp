@@ -69,6 +69,9 @@ Camera frame_camera(View view, const glm::vec3& lo, const glm::vec3& hi, float a
   const float a = glm::radians(yaw + yaw_degrees), e = glm::radians(pitch);
   const glm::vec3 to_camera(std::sin(a) * std::cos(e), std::sin(e), std::cos(a) * std::cos(e));
   Camera c;
+  if (!finite(lo) || !finite(hi) || !(lo.x <= hi.x && lo.y <= hi.y && lo.z <= hi.z)) {
+    return frame_camera(view, glm::vec3(-1.0f), glm::vec3(1.0f), aspect, yaw_degrees);
+  }
   c.forward = -to_camera;
   c.up = glm::normalize(glm::vec3(0.0f, 1.0f, 0.0f) - to_camera * to_camera.y);
   const glm::vec3 right = c.right();

@@ -102,6 +102,10 @@ TEST(Renderer, ViewsLookFromWhereTheySay) {
   // Up is up in every view, including the three-quarter one seen from above.
   const Camera three = frame_camera(View::kThreeQuarter, lo, hi, 1.0f);
   EXPECT_LT(project(three, 100, 100, {0, 1, 0}).y, project(three, 100, 100, {0, -1, 0}).y);
+  // An empty scene's box (lo = +inf, hi = -inf) frames the unit cube, not NaN.
+  const Camera empty = frame_camera(View::kFront, glm::vec3(INFINITY), glm::vec3(-INFINITY), 1.0f);
+  EXPECT_EQ(empty.center, glm::vec3(0.0f));
+  EXPECT_FLOAT_EQ(empty.half_height, 1.05f);
   // Every box corner is inside the frame.
   for (int k = 0; k < 8; ++k) {
     const glm::vec2 q = project(three, 100, 100, {(k & 1) ? 1.f : -1.f, (k & 2) ? 1.f : -1.f, (k & 4) ? 1.f : -1.f});

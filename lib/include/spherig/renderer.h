@@ -37,7 +37,8 @@ enum class View : uint8_t { kFront, kSide, kThreeQuarter };
 
 // A camera looking at the box [lo, hi] from `view`, turned by `yaw_degrees` more about the
 // vertical axis (turntables), framing the whole box with a 5 % margin in an image of
-// aspect = width / height. lo <= hi componentwise; a flat or point box gets a unit frame.
+// aspect = width / height. A flat or point box gets a unit half height; a box that is not
+// finite or has lo > hi somewhere (e.g. an empty scene's) frames [-1, 1]³ instead.
 Camera frame_camera(View view, const glm::vec3& lo, const glm::vec3& hi, float aspect, float yaw_degrees = 0.0f);
 
 // Continuous pixel coordinates of `p` (x right, y down; pixel (i, j) covers [i, i+1) × [j, j+1),
@@ -80,8 +81,9 @@ inline constexpr float kDiffuse = 0.70f;
 // Renders `scene` seen by `camera`. Errors: sizes or samples out of range, span sizes that do
 // not match the sphere count, a non-finite or negative sphere, a non-finite point, a bad
 // camera (non-unit or non-orthogonal axes, half_height <= 0), an opacity outside [0, 1], and
-// RayCaster failures (non-finite vertex, index out of range). Cost: one ray per sample; spheres
-// are tested only on the image rows their projection covers.
+// RayCaster failures (non-finite vertex, index out of range). Cost: the mesh's BVH build, then
+// one ray per sample; spheres are tested only on the image rows their projection covers.
+// Allocates the image and its scratch: a tool for pictures, not for the per-frame runtime.
 Result<Image> render(const RenderScene& scene, const Camera& camera, const RenderOptions& options);
 
 }  // namespace spherig
