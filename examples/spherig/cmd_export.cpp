@@ -56,8 +56,11 @@ int run_export(const ExportCommand& cmd) {
   CharacterRefit& runtime = refit.value();
   const size_t n = spheres.sphere_region.size();
 
+  // The nodes' own transforms: the refit at the rest pose, in model space like the skinned mesh
+  // (binding.rest is in bind space, which differs for e.g. CesiumMan).
   SphereExport e;
-  e.rest = spheres.binding.rest;
+  if (Status s = runtime.update(nullptr, 0.0f); !s) return fail("rest pose: " + s.message());
+  e.rest.assign(runtime.spheres().begin(), runtime.spheres().end());
   e.colour = spheres.sphere_region;
   for (uint32_t r : spheres.sphere_region) e.names.push_back(spheres.regions.regions[r].name);
   std::vector<Contact> scratch;
