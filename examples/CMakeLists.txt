@@ -8,6 +8,9 @@ add_executable(spherig
   spherig/cmd_play.cpp
   spherig/cmd_experiment.cpp
   spherig/cmd_bench.cpp
+  spherig/cmd_render.cpp
+  spherig/cmd_export.cpp
+  spherig/sphere_setup.cpp
   spherig/fit_options.cpp
   spherig/cli_util.cpp
 )

@@ -28,5 +28,10 @@ void add_experiment_command(CLI::App& app, int& exit_code);
 // Adds `spherig bench self-collision FILE... [--clip NAME|all] [--fps F] [--spheres S]
 // [--refit closed|ceres|rigid] [--csv frames.csv] [--json]`.
 void add_bench_command(CLI::App& app, int& exit_code);
+// Adds `spherig render FILE [--spheres S] [--clip C [--time T | --sheet N]] [--turntable N]
+// [--view V] [--size N] [--spp N] [--translucent] -o out.png`.
+void add_render_command(CLI::App& app, int& exit_code);
+// Adds `spherig export FILE [--spheres S] [--clip NAME|all] [--fps F] -o out.glb`.
+void add_export_command(CLI::App& app, int& exit_code);
 
 }  // namespace spherig::cli

@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
   spherig::cli::add_play_command(app, exit_code);
   spherig::cli::add_experiment_command(app, exit_code);
   spherig::cli::add_bench_command(app, exit_code);
+  spherig::cli::add_render_command(app, exit_code);
+  spherig::cli::add_export_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

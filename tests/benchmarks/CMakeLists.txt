@@ -29,3 +29,8 @@ target_compile_definitions(refit_character_benchmark PRIVATE SPHERIG_DATA_DIR="$
 add_executable(exact_contact_benchmark exact_contact_benchmark.cpp)
 target_include_directories(exact_contact_benchmark PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(exact_contact_benchmark PRIVATE spherig_core benchmark::benchmark)
+
+# Renderer: ms per frame of the humanoid rest fit by size, spp, translucency; sphere cost ratio.
+add_executable(render_benchmark render_benchmark.cpp)
+target_link_libraries(render_benchmark PRIVATE spherig_skinning spherig_core benchmark::benchmark)
+target_compile_definitions(render_benchmark PRIVATE SPHERIG_DATA_DIR="${SPHERIG_DATA_DIR}")
