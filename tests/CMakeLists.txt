@@ -245,6 +245,10 @@ if(SPHERIG_TESTS)
     SOURCES
       examples/make_humanoid_test.cpp
     LIBS humanoid_generator spherig_core TinyGLTF::TinyGLTF)
+  # The committed file is the plain RelWithDebInfo build's output: compare bytes there only.
+  if(CMAKE_BUILD_TYPE STREQUAL "RelWithDebInfo" AND NOT SPHERIG_SANITIZE)
+    target_compile_definitions(humanoid_tests PRIVATE SPHERIG_HUMANOID_REFERENCE_BUILD)
+  endif()
   add_test(NAME make_humanoid_runs
     COMMAND make_humanoid -o ${CMAKE_CURRENT_BINARY_DIR}/humanoid_generated.glb)
 endif()

@@ -4,6 +4,7 @@
 // METRICS.md "Self-collision against exact ground truth", self_collision.h) and prints per
 // character and clip precision, recall, F1 over the items (frame, region pair), the worst miss,
 // and the speed of both sides measured in the same run (steady_clock, docs/self_collision.md).
+#include <memory>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -347,7 +348,7 @@ void add_bench_command(CLI::App& app, int& exit_code) {
   bench->require_subcommand(1);
   auto* cmd = bench->add_subcommand(
       "self-collision", "Sphere self-collision vs the exact mesh ground truth on every clip: accuracy and speed");
-  auto* c = new BenchCommand;
+  auto c = std::make_shared<BenchCommand>();  // owned by the callback below
   cmd->add_option("file", c->files, "glTF 2.0 files (.gltf or .glb)")->required();
   cmd->add_option("--clip", c->clip, "clip name or index, or all")->capture_default_str();
   cmd->add_option("--fps", c->fps, "frames per second of clip time")->capture_default_str();

@@ -1,6 +1,7 @@
 // `spherig experiment FILE... -o table.md`: the paper's experiment (its §6: torso, N_s ∈ {1,2,4},
 // M1 / M2 / M1-A, PD 30 %, N_r 80) and the whole body on each character, as a markdown table
 // with the METRICS.md figures, followed by a check of the paper's qualitative findings.
+#include <memory>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -231,7 +232,7 @@ int run_experiment(const ExperimentCommand& cmd) {
 
 void add_experiment_command(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("experiment", "Run the paper's experiment grid and the whole body; markdown table out");
-  auto* c = new ExperimentCommand;
+  auto c = std::make_shared<ExperimentCommand>();  // owned by the callback below
   cmd->add_option("files", c->files, "glTF 2.0 characters")->required();
   cmd->add_option("-o,--output", c->output, "output markdown file")->required();
   cmd->callback([c, &exit_code] { exit_code = run_experiment(*c); });

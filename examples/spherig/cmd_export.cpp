@@ -3,6 +3,7 @@
 // t = start + k / fps (end inclusive, as spherig play) refitted by the per-frame runtime, with
 // the spheres in self-contact on each frame (default filter) switched to the contact material.
 // Docs: docs/render.md ("Animated glTF").
+#include <memory>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -103,7 +104,7 @@ int run_export(const ExportCommand& cmd) {
 
 void add_export_command(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("export", "Write the character with its animated spheres as a binary glTF");
-  auto* c = new ExportCommand;
+  auto c = std::make_shared<ExportCommand>();  // owned by the callback below
   cmd->add_option("file", c->file, "glTF 2.0 file (.gltf or .glb)")->required();
   cmd->add_option("--spheres", c->spheres, "sphere file from spherig fit (default: fit now with the fit options)");
   cmd->add_option("--clip", c->clip, "clip name or index, or all")->capture_default_str();

@@ -1,6 +1,7 @@
 // `spherig fit FILE ... -o spheres.json`: the paper's sphere fit of every body region in the
 // bind pose, gaps closed, with the METRICS.md figures, and the binary binding beside it.
 // JSON schema: docs/spheres.schema.json; the binding: docs/refit.md.
+#include <memory>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -200,7 +201,7 @@ int run_fit(const FitCommand& cmd) {
 
 void add_fit_command(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("fit", "Fit spheres to every body region in the bind pose (JSON out)");
-  auto* c = new FitCommand;
+  auto c = std::make_shared<FitCommand>();  // owned by the callback below
   cmd->add_option("file", c->file, "glTF 2.0 file (.gltf or .glb)")->required();
   add_fit_arguments(*cmd, c->fit);
   cmd->add_flag("!--no-metrics", c->metrics, "skip the METRICS.md figures");

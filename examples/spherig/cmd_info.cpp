@@ -1,5 +1,6 @@
 // `spherig info FILE`: what a character file holds: meshes, skin, joint tree, clips,
 // closedness of the welded bind mesh, and whether the default node pose is the bind pose.
+#include <memory>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -121,7 +122,7 @@ void print_static(const SceneMeshes& s) {
 
 void add_info_command(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("info", "Print meshes, skin, joints, clips and closedness of a glTF file");
-  auto* file = new std::string;
+  auto file = std::make_shared<std::string>();  // owned by the callback below
   cmd->add_option("file", *file, "glTF 2.0 file (.gltf or .glb)")->required();
   cmd->callback([file, &exit_code] {
     auto scene = load_scene_meshes(*file);

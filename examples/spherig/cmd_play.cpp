@@ -4,6 +4,7 @@
 // METRICS.md "Under animation": surface samples drawn once on the rest-pose mesh as (triangle,
 // barycentric), re-skinned per frame; D = the rest-pose diagonal. Full-mesh skinning here is for
 // measuring only; the refit itself skins just the bound vertices. Formats: docs/refit.md.
+#include <memory>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -345,7 +346,7 @@ int run_play(const PlayCommand& cmd) {
 
 void add_play_command(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("play", "Refit the spheres on every frame of the clips and measure them (CSV out)");
-  auto* c = new PlayCommand;
+  auto c = std::make_shared<PlayCommand>();  // owned by the callback below
   cmd->add_option("file", c->file, "glTF 2.0 file (.gltf or .glb)")->required();
   cmd->add_option("--clip", c->clip, "clip name or index, or all")->capture_default_str();
   cmd->add_option("--fps", c->fps, "frames per second of clip time")->capture_default_str();

@@ -4,6 +4,7 @@
 // for comparison with other implementations. T is on the clip's own time axis (key times as
 // stored); outside the clip the end values hold. --rest (the default without --time) skins
 // with every node at its rest transform.
+#include <memory>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -81,7 +82,7 @@ int run_pose(const PoseOptions& o) {
 
 void add_pose_command(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("pose", "Write the skinned world-space positions of every vertex as JSON");
-  auto* o = new PoseOptions;
+  auto o = std::make_shared<PoseOptions>();  // owned by the callback below
   cmd->add_option("file", o->file, "glTF 2.0 file (.gltf or .glb)")->required();
   cmd->add_option("--clip", o->clip, "clip name or index (default: the first clip)");
   auto* time = cmd->add_option("--time", o->time, "time in seconds on the clip's own time axis");

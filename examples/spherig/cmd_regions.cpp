@@ -1,4 +1,5 @@
 // `spherig regions FILE`: the body regions found from the skeleton, their joints and triangles.
+#include <memory>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -39,7 +40,7 @@ int run_regions(const std::string& file) {
 
 void add_regions_command(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("regions", "Print the body regions found from the skeleton");
-  auto* file = new std::string;
+  auto file = std::make_shared<std::string>();  // owned by the callback below
   cmd->add_option("file", *file, "glTF 2.0 file (.gltf or .glb)")->required();
   cmd->callback([file, &exit_code] { exit_code = run_regions(*file); });
 }

@@ -6,6 +6,7 @@
 // spheres in self-contact (sphere_collider.h, default filter) in magenta, and the METRICS.md
 // surface samples farther than --uncovered % of D outside every sphere drawn as red dots.
 // --sheet and --turntable tile their frames into one PNG grid. Docs: docs/render.md.
+#include <memory>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -247,7 +248,7 @@ int run_render(const RenderCommand& cmd) {
 
 void add_render_command(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("render", "Ray-trace a PNG of the mesh and its spheres (no GPU)");
-  auto* c = new RenderCommand;
+  auto c = std::make_shared<RenderCommand>();  // owned by the callback below
   cmd->add_option("file", c->file, "glTF 2.0 file (.gltf or .glb)")->required();
   cmd->add_option("--spheres", c->spheres, "sphere file from spherig fit (default: fit now with the fit options)");
   cmd->add_option("--clip", c->clip, "clip name or index (default: the rest pose)");

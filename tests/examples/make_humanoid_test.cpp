@@ -128,6 +128,10 @@ std::vector<glm::vec3> skinned(const Clip& c, size_t frame) {
 }
 
 TEST(HumanoidGlb, RegeneratedBytesEqualCommittedFile) {
+#ifndef SPHERIG_HUMANOID_REFERENCE_BUILD
+  GTEST_SKIP() << "data/humanoid.glb is the output of the plain RelWithDebInfo build (what scripts/setup.sh "
+                  "builds); other optimisation levels and sanitizers round some libm results differently";
+#endif
   const std::vector<uint8_t> committed = read_file(std::string(SPHERIG_DATA_DIR) + "/humanoid.glb");
   ASSERT_FALSE(committed.empty()) << SPHERIG_DATA_DIR "/humanoid.glb is missing";
   const auto bytes = write_glb(humanoid());
