@@ -4,6 +4,7 @@
 
 #include <span>
 
+#include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
 
 #include "spherig/sphere_binding.h"
@@ -18,8 +19,13 @@ bool rule_centre(const SphereBinding& binding, uint32_t k, std::span<const glm::
                  std::span<const glm::vec3> points, std::span<uint32_t> scratch, RefitSupport& support,
                  glm::dvec3& centre);
 
-// The float centre float(rule + centre_offsets[k]) (a real float round trip).
-glm::vec3 offset_centre(const SphereBinding& binding, uint32_t k, const glm::dvec3& rule);
+// The frame sphere k's centre offset turns with: the triangle under its first point (edge,
+// in-plane normal to it, face normal), from the skinned bound vertices; identity when that
+// triangle has collapsed.
+glm::dmat3 offset_frame(const SphereBinding& binding, uint32_t k, std::span<const glm::vec3> skinned);
+
+// The float centre float(rule + frame · centre_offsets[k]) (a real float round trip).
+glm::vec3 offset_centre(const SphereBinding& binding, uint32_t k, const glm::dvec3& rule, const glm::dmat3& frame);
 
 // max_i(|c - s_i| - slack_i) over sphere k's points, in double.
 double farthest(const SphereBinding& binding, uint32_t k, const glm::vec3& centre,

@@ -192,19 +192,21 @@ Result<SphereBinding> bind_spheres(const TriangleMesh& bind_mesh, const SphereSe
     RefitSupport support;
     if (!detail::rule_centre(b, k, skinned, points, buffers.scratch, support, rule))
       return Error{"bind: " + sphere_name(k) + ": non-finite points"};
-    const dvec3 offset = dvec3(rest.center) - rule;
+    // The offset lives in the frame of the first point's triangle, so it turns with the body.
+    const glm::dmat3 frame = detail::offset_frame(b, k, skinned);
+    const dvec3 offset = glm::transpose(frame) * (dvec3(rest.center) - rule);
     b.centre_offsets[k] = glm::vec3(offset);
     // Nudge each offset coordinate by ulps until the rounded centre is the rest centre.
     for (int axis = 0; axis < 3; ++axis) {
       for (int step = 0; step < kNudges; ++step) {
-        const float got = detail::offset_centre(b, k, rule)[axis], want = rest.center[axis];
+        const float got = detail::offset_centre(b, k, rule, frame)[axis], want = rest.center[axis];
         if (got == want) break;
         float& o = b.centre_offsets[k][axis];
         o = std::nextafter(o, got < want ? std::numeric_limits<float>::infinity()
                                          : -std::numeric_limits<float>::infinity());
       }
     }
-    const glm::vec3 centre = detail::offset_centre(b, k, rule);
+    const glm::vec3 centre = detail::offset_centre(b, k, rule, frame);
     if (b.rules[k] == CentreRule::kTangent) {
       // Covered samples may lie up to epsilon outside the medial ball: keep that overhang.
       for (uint32_t i = 0; i < count; ++i) {

@@ -60,8 +60,17 @@ bool rule_centre(const SphereBinding& binding, uint32_t k, std::span<const glm::
   return false;
 }
 
-glm::vec3 offset_centre(const SphereBinding& binding, uint32_t k, const dvec3& rule) {
-  const dvec3 c = rule + dvec3(binding.centre_offsets[k]);
+glm::dmat3 offset_frame(const SphereBinding& binding, uint32_t k, std::span<const glm::vec3> skinned) {
+  const glm::uvec3 t = binding.point_slots[binding.first_point(k)];
+  const dvec3 a(skinned[t.x]), e = dvec3(skinned[t.y]) - a, f = dvec3(skinned[t.z]) - a;
+  const dvec3 n = glm::cross(e, f);
+  if (!(glm::length(e) > 0.0) || !(glm::length(n) > 0.0)) return glm::dmat3(1.0);
+  const dvec3 x = glm::normalize(e), z = glm::normalize(n);
+  return glm::dmat3(x, glm::cross(z, x), z);
+}
+
+glm::vec3 offset_centre(const SphereBinding& binding, uint32_t k, const dvec3& rule, const glm::dmat3& frame) {
+  const dvec3 c = rule + frame * dvec3(binding.centre_offsets[k]);
   // volatile: keep the float round trip (see float_sphere.cpp).
   volatile float x = float(c.x), y = float(c.y), z = float(c.z);
   return {x, y, z};
@@ -114,7 +123,7 @@ Status refit_spheres(const SphereBinding& binding, std::span<const glm::vec3> sk
     if (!detail::rule_centre(binding, k, skinned, points, state.scratch, state.support[k], rule))
       return Error{"refit: spheres[" + std::to_string(k) + "]: non-finite points"};
     Sphere s;
-    s.center = detail::offset_centre(binding, k, rule);
+    s.center = detail::offset_centre(binding, k, rule, detail::offset_frame(binding, k, skinned));
     s.radius = detail::offset_radius(binding, k, detail::farthest(binding, k, s.center, points));
     if (!std::isfinite(s.radius) || !std::isfinite(s.center.x) || !std::isfinite(s.center.y) ||
         !std::isfinite(s.center.z))

@@ -126,10 +126,11 @@ TEST(SphereBinding, BlobRejectsEveryTruncationAndCorruption) {
     EXPECT_FALSE(deserialize_binding(flipped).ok()) << "byte " << i;
   }
   auto version = bytes;
-  version[4] = 2;
+  version[4] = uint8_t(kBindingFormatVersion + 1);
   r = deserialize_binding(version);
   ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.error().message.find("version 2"), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find("version " + std::to_string(kBindingFormatVersion + 1)), std::string::npos)
+      << r.error().message;
 }
 
 TEST(SphereBinding, ValidateCatchesOutOfRangeSlots) {

@@ -79,6 +79,31 @@ TEST(SphereRefit, RigidMotionMovesEverySphereWithTheBody) {
   }
 }
 
+TEST(SphereRefit, DisplacedSpheresTurnWithTheBody) {
+  // A trimmed sphere is not its rule's sphere of its points: its centre offset must turn with
+  // the surface, not stay fixed in bind space.
+  auto ch = test::bound_character(24, 16, 25);
+  for (FittedSphere& s : ch.set.spheres)
+    if (s.level != kGapLevel) {
+      s.sphere.center += glm::vec3(0.03f, -0.02f, 0.05f);
+      s.sphere.radius += 0.08f;  // still holds every point
+    }
+  const auto b = bind_spheres(ch.mesh, ch.set).value();
+  RefitBuffers buffers(b);
+  std::vector<Sphere> out(b.sphere_count());
+  Random rng(8);
+  for (int frame = 0; frame < 10; ++frame) {
+    const glm::mat4 m = test::rigid(test::random_unit(rng), float(6.0 * rng.uniform()), glm::vec3(-1.0f, 0.5f, 2.0f));
+    const auto full = test::deform(ch, 0.0f, 1.0f, 0.0f, m, rng);
+    ASSERT_TRUE(refit_spheres(b, test::gather(b, full), buffers.state(), out).ok());
+    for (uint32_t k = 0; k < b.sphere_count(); ++k) {
+      const glm::vec3 want = glm::vec3(m * glm::vec4(b.rest[k].center, 1.0f));
+      EXPECT_LT(glm::distance(out[k].center, want), 3e-5f) << k;
+      EXPECT_NEAR(out[k].radius, b.rest[k].radius, 3e-5f) << k;
+    }
+  }
+}
+
 TEST(SphereRefit, WarmStartedMinBallEqualsColdMinBall) {
   const auto ch = test::bound_character(40, 30, 23, {1});  // all M2
   const auto b = bind_spheres(ch.mesh, ch.set).value();

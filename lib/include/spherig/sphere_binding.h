@@ -4,7 +4,8 @@
 // these flat arrays and reproduces the rest sphere at the bind pose.
 //
 // Refit rule of one sphere with points s_i (rebuilt from the skinned vertices):
-//   centre c = float(rule(s) + centre_offset), where rule is its CentreRule;
+//   centre c = float(rule(s) + F · centre_offset), where rule is its CentreRule and F the
+//   orthonormal frame of the triangle under its first point (so the offset turns with the body);
 //   radius r = round_up(max_i(|c - s_i| - slack_i) + margin).
 // So every point is inside (or, for a gap sphere's covered samples, within the overhang it had
 // at rest), at every frame, whatever the deformation.
@@ -50,7 +51,7 @@ struct SphereBinding {
   // Per sphere.
   std::vector<uint32_t> sphere_offsets;  // sphere k owns points [offsets[k], offsets[k+1])
   std::vector<CentreRule> rules;
-  std::vector<glm::vec3> centre_offsets;  // bind-space remainder added to the rule's centre
+  std::vector<glm::vec3> centre_offsets;  // remainder added to the rule's centre, in the first point's triangle frame
                                           // (rounding, or the part of an M1-A centre outside
                                           // the points' affine hull)
   std::vector<float> depths;              // kTangent: centre depth; 0 otherwise
@@ -80,7 +81,7 @@ Status validate_binding(const SphereBinding& binding);
 
 // Compact binary form: "SPHB", format version, counts, the arrays in declaration order,
 // little-endian, then an FNV-1a 64 checksum of everything before it.
-inline constexpr uint32_t kBindingFormatVersion = 1;
+inline constexpr uint32_t kBindingFormatVersion = 2;  // 2: offsets in the triangle frame
 std::vector<uint8_t> serialize_binding(const SphereBinding& binding);
 // Reads serialize_binding's output; rejects a wrong magic, version, size (truncated or
 // trailing bytes), checksum or an invalid binding, with a message saying which.
