@@ -51,6 +51,19 @@ Stopwatch::Stopwatch() : wall0_(now_wall()), cpu0_(now_cpu()) {}
 double Stopwatch::wall() const { return now_wall() - wall0_; }
 double Stopwatch::cpu() const { return now_cpu() - cpu0_; }
 
+Result<std::vector<const Clip*>> select_clips(const Character& c, const std::string& key) {
+  std::vector<const Clip*> clips;
+  if (key == "all") {
+    for (const Clip& clip : c.clips) clips.push_back(&clip);
+  } else if (const Clip* clip = find_clip(c, key)) {
+    clips.push_back(clip);
+  } else {
+    return Error{c.source_path + ": no clip named or numbered \"" + key + "\" (" + std::to_string(c.clips.size()) +
+                 " clips)"};
+  }
+  return clips;
+}
+
 bool stderr_is_tty() { return ::isatty(STDERR_FILENO) == 1; }
 
 }  // namespace spherig::cli

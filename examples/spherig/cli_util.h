@@ -2,8 +2,10 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "spherig/character.h"
+#include "spherig/result.h"
 
 namespace spherig::cli {
 
@@ -13,6 +15,9 @@ bool write_atomically(const std::string& path, const std::string& text, std::str
 
 // The clip with exactly this name, else the one with this index; nullptr when neither.
 const Clip* find_clip(const Character& character, const std::string& key);
+
+// Every clip for "all", else the one find_clip() names; the error names the file and the key.
+Result<std::vector<const Clip*>> select_clips(const Character& character, const std::string& key);
 
 // Wall-clock and process CPU time since construction, in seconds (the CPU figure is the one
 // to trust on a machine shared with other work).

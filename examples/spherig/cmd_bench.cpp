@@ -171,15 +171,9 @@ int bench_file(const BenchCommand& cmd, const std::string& file, const Character
   auto loaded = load_character(file);
   if (!loaded) return fail(loaded.error().message);
   const Character& character = loaded.value();
-  std::vector<const Clip*> clips;
-  if (cmd.clip == "all") {
-    for (const Clip& c : character.clips) clips.push_back(&c);
-  } else if (const Clip* c = find_clip(character, cmd.clip)) {
-    clips.push_back(c);
-  } else {
-    return fail(file + ": no clip named or numbered \"" + cmd.clip + "\" (" + std::to_string(character.clips.size()) +
-                " clips)");
-  }
+  auto selected = select_clips(character, cmd.clip);
+  if (!selected) return fail(selected.error().message);
+  const std::vector<const Clip*> clips = std::move(selected).value();
   if (clips.empty()) return fail(file + ": has no clips to play");
 
   // Regions, triangle labels, spheres with their regions and joints: fitted now or from a file.

@@ -194,15 +194,9 @@ int run_play(const PlayCommand& cmd) {
   auto loaded = load_character(cmd.file);
   if (!loaded) return fail(loaded.error().message);
   const Character& character = loaded.value();
-  std::vector<const Clip*> clips;
-  if (cmd.clip == "all") {
-    for (const Clip& c : character.clips) clips.push_back(&c);
-  } else if (const Clip* c = find_clip(character, cmd.clip)) {
-    clips.push_back(c);
-  } else {
-    return fail(cmd.file + ": no clip named or numbered \"" + cmd.clip + "\" (" +
-                std::to_string(character.clips.size()) + " clips)");
-  }
+  auto selected = select_clips(character, cmd.clip);
+  if (!selected) return fail(selected.error().message);
+  const std::vector<const Clip*> clips = std::move(selected).value();
   if (clips.empty()) std::fprintf(stderr, "spherig play: %s has no clips: only the rest pose is measured\n", cmd.file.c_str());
 
   // Spheres and binding: loaded from spherig fit's files, or fitted now.
