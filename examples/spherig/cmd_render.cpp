@@ -158,12 +158,9 @@ int run_render(const RenderCommand& cmd) {
   CharacterSpheres& spheres = made.value();
 
   // D and the surface samples from the rest pose (METRICS.md).
-  TriangleMesh rest_mesh;
-  rest_mesh.triangles = character.bind_mesh.triangles;
-  rest_mesh.positions.resize(character.vertex_count());
   Pose rest_pose = make_pose(character);
   sample_pose(character, nullptr, 0.0f, TimeWrap::kClamp, rest_pose);
-  skin_positions(character, rest_pose.skinning, rest_mesh.positions);
+  const TriangleMesh rest_mesh = skinned_mesh(character, rest_pose.skinning);
   const float diagonal = bounding_box_diagonal(rest_mesh);
   auto samples = sample_surface(rest_mesh, kMetricsSurfaceSamples, kMetricsSurfaceSeed);
   if (!samples) return fail(cmd.file + ": rest-pose samples: " + samples.error().message);

@@ -67,10 +67,7 @@ Result<SelfCollision> SelfCollision::create(const Character& character, const Re
   // D and the first frame: the rest pose in model space (bind space may differ, character.h).
   Pose rest = make_pose(character);
   sample_pose(character, nullptr, 0.0f, TimeWrap::kClamp, rest);
-  TriangleMesh rest_mesh;
-  rest_mesh.triangles = character.bind_mesh.triangles;
-  rest_mesh.positions.resize(character.vertex_count());
-  skin_positions(character, rest.skinning, rest_mesh.positions);
+  TriangleMesh rest_mesh = skinned_mesh(character, rest.skinning);
   out.diagonal_ = bounding_box_diagonal(rest_mesh);
   if (!(out.diagonal_ > 0.0f) || !std::isfinite(out.diagonal_))
     return Error{"self collision: the rest-pose mesh has no extent"};

@@ -58,6 +58,14 @@ void skin_positions(const Character& character, std::span<const glm::mat4> skinn
   else skin_all<4>(character, skinning.data(), out.data());
 }
 
+TriangleMesh skinned_mesh(const Character& character, std::span<const glm::mat4> skinning) {
+  TriangleMesh mesh;
+  mesh.triangles = character.bind_mesh.triangles;
+  mesh.positions.resize(character.vertex_count());
+  skin_positions(character, skinning, mesh.positions);
+  return mesh;
+}
+
 void skin_positions(const Character& character, std::span<const glm::mat4> skinning,
                     std::span<const uint32_t> vertices, std::span<glm::vec3> out) {
   assert(out.size() == vertices.size());

@@ -26,6 +26,10 @@ void skin_positions(const Character& character, std::span<const glm::mat4> skinn
 void skin_positions(const Character& character, std::span<const glm::mat4> skinning,
                     std::span<const uint32_t> vertices, std::span<glm::vec3> out);
 
+// The bind mesh's triangles on skinned positions: a posed copy of the whole mesh (allocates;
+// for measuring and picturing a frame, not for the per-frame refit).
+TriangleMesh skinned_mesh(const Character& character, std::span<const glm::mat4> skinning);
+
 // Skins normals with the same blended matrices (upper 3x3, renormalised; exact for rotations
 // and uniform scale). Requires character.normals; out.size() == vertex_count().
 void skin_normals(const Character& character, std::span<const glm::mat4> skinning,
