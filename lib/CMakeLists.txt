@@ -26,7 +26,8 @@ add_library(spherig_core
   src/png_file.cpp
   src/renderer.cpp
 )
-target_include_directories(spherig_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(spherig_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_link_libraries(spherig_core
   PUBLIC glm::glm
   PRIVATE OpenMeshCore embree Ceres::ceres)

@@ -76,6 +76,14 @@ if(SPHERIG_TESTS)
       skinning/gltf_export_test.cpp
       support/allocation_counter.cpp
     LIBS spherig_skinning spherig_core nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)
+  # The tinygltf-free runtime (rig file, RigInstance, crowds) against the glTF path, on one fit.
+  spherig_test(runtime_tests ONE_PROCESS
+    SOURCES
+      skinning/sphere_rig_test.cpp
+      skinning/rig_instance_test.cpp
+      skinning/crowd_test.cpp
+      support/allocation_counter.cpp
+    LIBS spherig_skinning spherig_runtime spherig_core)
   include(reference/threejs.cmake)
 endif()
 

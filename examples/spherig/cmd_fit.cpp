@@ -15,6 +15,7 @@
 #include "commands.h"
 #include "fit_options.h"
 #include "spherig/character_fit.h"
+#include "spherig/character_rig.h"
 #include "spherig/gltf_loader.h"
 #include "spherig/metrics.h"
 #include "spherig/sphere_binding.h"
@@ -184,9 +185,21 @@ int run_fit(const FitCommand& cmd) {
     return 1;
   }
   const std::vector<uint8_t> blob = serialize_binding(binding.value());
+  // The runtime rig (sphere_rig.h): what an engine loads without the glTF file.
+  std::vector<uint32_t> sphere_region;
+  for (const FittedSphere& fs : set.spheres) sphere_region.push_back(fs.region);
+  auto rig = make_sphere_rig(character, binding.value(), fit.sphere_joint, sphere_region, fit.regions);
+  if (!rig) {
+    std::fprintf(stderr, "spherig fit: %s: %s\n", cmd.file.c_str(), rig.error().message.c_str());
+    return 1;
+  }
+  const std::vector<uint8_t> rig_blob = serialize_rig(rig.value());
+  std::filesystem::path rig_path(cmd.output);
+  rig_path.replace_extension(".sphr");
   std::string problem;
   // The binding first: a sphere file on disk always finds the binding it names.
   if (!write_atomically(binding_path, std::string(blob.begin(), blob.end()), &problem) ||
+      !write_atomically(rig_path.string(), std::string(rig_blob.begin(), rig_blob.end()), &problem) ||
       !write_atomically(cmd.output, doc.dump(1) + "\n", &problem)) {
     std::fprintf(stderr, "spherig fit: %s\n", problem.c_str());
     return 1;
@@ -194,6 +207,8 @@ int run_fit(const FitCommand& cmd) {
   std::printf("  wrote %s and %s (binding: %u vertices, %u points, %zu bytes)\n", cmd.output.c_str(),
               binding_path.c_str(), uint32_t(binding.value().vertices.size()), binding.value().point_count(),
               blob.size());
+  std::printf("  wrote %s (runtime rig: %u joints, %zu bytes)\n", rig_path.string().c_str(), rig.value().joint_count(),
+              rig_blob.size());
   return 0;
 }
 

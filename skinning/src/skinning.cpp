@@ -74,6 +74,21 @@ void skin_positions(const Character& character, std::span<const glm::mat4> skinn
   else skin_subset<4>(character, skinning.data(), vertices, out.data());
 }
 
+void skin_points(std::span<const glm::vec3> bind_positions, uint32_t influences, std::span<const uint16_t> joints,
+                 std::span<const float> weights, std::span<const glm::mat4> skinning, std::span<glm::vec3> out) {
+  assert(influences == 4 || influences == 8);
+  assert(joints.size() == influences * bind_positions.size() && weights.size() == joints.size());
+  assert(out.size() == bind_positions.size());
+  const glm::mat4* m = skinning.data();
+  const uint16_t* j = joints.data();
+  const float* w = weights.data();
+  if (influences == 8) {
+    for (size_t v = 0; v < out.size(); ++v) out[v] = skin_point<8>(m, j + v * 8, w + v * 8, bind_positions[v]);
+  } else {
+    for (size_t v = 0; v < out.size(); ++v) out[v] = skin_point<4>(m, j + v * 4, w + v * 4, bind_positions[v]);
+  }
+}
+
 void skin_normals(const Character& character, std::span<const glm::mat4> skinning,
                   std::span<glm::vec3> out) {
   assert(character.normals.size() == character.bind_mesh.positions.size());

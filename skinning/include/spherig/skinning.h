@@ -26,6 +26,13 @@ void skin_positions(const Character& character, std::span<const glm::mat4> skinn
 void skin_positions(const Character& character, std::span<const glm::mat4> skinning,
                     std::span<const uint32_t> vertices, std::span<glm::vec3> out);
 
+// Skins points that carry their own influences (K = influences per point, 4 or 8): the same
+// kernel as skin_positions, for runtimes that keep only the bound vertices (sphere_rig.h).
+// joints.size() and weights.size() must be K * bind_positions.size(), joint ids <
+// skinning.size(), out.size() == bind_positions.size().
+void skin_points(std::span<const glm::vec3> bind_positions, uint32_t influences, std::span<const uint16_t> joints,
+                 std::span<const float> weights, std::span<const glm::mat4> skinning, std::span<glm::vec3> out);
+
 // The bind mesh's triangles on skinned positions: a posed copy of the whole mesh (allocates;
 // for measuring and picturing a frame, not for the per-frame refit).
 TriangleMesh skinned_mesh(const Character& character, std::span<const glm::mat4> skinning);

@@ -1,0 +1,117 @@
+// RigInstance: one animated character at runtime, driven by the engine's joint matrices
+// (docs/api.md). Each frame: the engine writes one matrix per rig joint into
+// joint_matrices(), update() skins the bound vertices, refits every sphere (closed form,
+// sphere_refit.h, or rigid) and runs the self-collision query (sphere_collider.h); the
+// spheres and contacts are then read from spheres() / contacts() / summary().
+//
+// Needs only a SphereRig (sphere_rig.h): no glTF, no tinygltf. Everything is sized at
+// create(): update() allocates nothing. Distinct instances share nothing mutable, so
+// different threads may update different instances at once (crowd.h does); one instance is
+// not thread-safe. Instances move but do not copy (create one per character: a copy would
+// lose the scratch capacity reserved at create and allocate in its first frames); the rig must
+// outlive them.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <glm/mat4x4.hpp>
+#include <glm/vec3.hpp>
+
+#include "spherig/collision_filter.h"
+#include "spherig/contact.h"
+#include "spherig/result.h"
+#include "spherig/sphere.h"
+#include "spherig/sphere_collider.h"
+#include "spherig/sphere_refit.h"
+#include "spherig/sphere_rig.h"
+
+namespace spherig {
+
+// What the engine's matrices are (sphere_rig.h, "Joint matrices").
+enum class JointSpace : uint8_t {
+  kSkinning,  // world(joint) * inverse_bind: bind space to model space (a GPU skinning palette)
+  kWorld,     // the joint's model-space matrix; the rig's inverse binds are applied
+};
+
+enum class RigRefit : uint8_t {
+  kClosed,  // closed-form refit of each sphere on its skinned points (sphere_refit.h)
+  kRigid,   // baseline: each rest sphere moved by its joint's skinning matrix
+};
+
+struct RigOptions {
+  JointSpace space = JointSpace::kSkinning;
+  RigRefit refit = RigRefit::kClosed;
+  bool query = true;                       // run the self-collision query in update()
+  ContactMode contacts = ContactMode::kAll;  // sphere_collider.h
+  float margin = 0.0f;                     // contact margin, fraction of rig.diagonal (>= 0)
+  uint32_t hops = kDefaultFilterHops;      // region pairs within this many tree edges are not tested
+  std::vector<std::string> include;        // "a:b" region names tested even within `hops`
+  std::vector<std::string> exclude;        // "a:b" region names never tested
+};
+
+class RigInstance {
+ public:
+  // Sizes every buffer for `rig`; joint_matrices() starts as identities (the bind pose).
+  // Errors: an invalid rig (validate_rig), a negative or non-finite margin, an unknown region
+  // name in include/exclude, and those of CollisionFilter / SphereCollider creation.
+  static Result<RigInstance> create(const SphereRig& rig, const RigOptions& options = {});
+  RigInstance(RigInstance&&) noexcept = default;
+  RigInstance& operator=(RigInstance&&) noexcept = default;
+  RigInstance(const RigInstance&) = delete;
+  RigInstance& operator=(const RigInstance&) = delete;
+
+  // This frame's input, one matrix per rig joint (rig.joint_names order), in options().space.
+  // Write it before update(); it keeps its values across frames.
+  std::span<glm::mat4> joint_matrices() { return matrices_; }
+
+  // One frame from joint_matrices(): refit, then the query when options().query. Allocates
+  // nothing. Errors (the outputs are then unspecified until a later update succeeds): non-finite matrices or skinned
+  // points (the message names the sphere), those of SphereCollider::collide_self.
+  Status update();
+  // Copies `matrices` (size joint_count()) into joint_matrices(), then update().
+  Status update(std::span<const glm::mat4> matrices);
+  // The last update()'s result (ok before the first).
+  const Status& status() const { return status_; }
+
+  // Forgets the previous frame's minimum-ball warm starts (e.g. after a teleport or a cut).
+  // Results do not depend on it except through the warm start (bitwise equal in tests).
+  void reset();
+
+  // Outputs of the last update(), in model units and model space.
+  std::span<const Sphere> spheres() const { return spheres_; }  // binding (sphere) order
+  std::span<const Contact> contacts() const { return std::span(contacts_).first(counts_.contacts); }
+  std::span<const RegionPairContact> summary() const { return std::span(summary_).first(counts_.region_pairs); }
+  const ContactCounts& counts() const { return counts_; }
+  // The bound vertices skinned this frame (binding.vertices order; empty in rigid mode).
+  std::span<const glm::vec3> skinned_vertices() const { return skinned_; }
+
+  const SphereRig& rig() const { return *rig_; }
+  const RigOptions& options() const { return options_; }
+  const SphereCollider& collider() const { return collider_; }
+  uint32_t joint_count() const { return uint32_t(matrices_.size()); }
+
+ private:
+  RigInstance() = default;
+  Status run();
+
+  const SphereRig* rig_ = nullptr;
+  RigOptions options_;
+  float margin_ = 0.0f;  // model units
+  SphereCollider collider_;
+  std::vector<glm::mat4> matrices_, skinning_;  // skinning_: kWorld only
+  std::vector<glm::vec3> skinned_;
+  std::vector<glm::vec3> points_;
+  std::vector<uint32_t> scratch_;
+  std::vector<RefitSupport> support_;
+  std::vector<glm::mat4> transforms_;  // rigid: per sphere
+  std::vector<Sphere> spheres_;
+  std::vector<Contact> contacts_;
+  std::vector<RegionPairContact> summary_;
+  ContactCounts counts_;
+  Status status_;
+};
+
+}  // namespace spherig

@@ -1,0 +1,245 @@
+// The runtime rig file (.sphr): the binding plus the skin, joints and regions it needs.
+#include "spherig/sphere_rig.h"
+
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+
+#include "spherig/collision_filter.h"
+
+namespace spherig {
+namespace {
+
+bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+bool finite(const glm::mat4& m) {
+  for (int c = 0; c < 4; ++c)
+    for (int r = 0; r < 4; ++r)
+      if (!std::isfinite(m[c][r])) return false;
+  return true;
+}
+
+class Writer {
+ public:
+  void u8(uint8_t v) { bytes.push_back(v); }
+  void u16(uint16_t v) { u8(uint8_t(v)), u8(uint8_t(v >> 8)); }
+  void u32(uint32_t v) {
+    for (int i = 0; i < 4; ++i) u8(uint8_t(v >> (8 * i)));
+  }
+  void u64(uint64_t v) {
+    for (int i = 0; i < 8; ++i) u8(uint8_t(v >> (8 * i)));
+  }
+  void f32(float v) { u32(std::bit_cast<uint32_t>(v)); }
+  void vec3(const glm::vec3& v) { f32(v.x), f32(v.y), f32(v.z); }
+  void mat4(const glm::mat4& m) {
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) f32(m[c][r]);
+  }
+  void str(const std::string& s) {
+    u32(uint32_t(s.size()));
+    bytes.insert(bytes.end(), s.begin(), s.end());
+  }
+  std::vector<uint8_t> bytes;
+};
+
+// Bounds-checked: reading past the end sets failed() and yields zeros.
+class Reader {
+ public:
+  explicit Reader(std::span<const uint8_t> b) : bytes_(b) {}
+  bool take(size_t n) {
+    if (failed_ || bytes_.size() - at_ < n) return failed_ = true, false;
+    return true;
+  }
+  uint8_t u8() { return take(1) ? bytes_[at_++] : 0; }
+  uint16_t u16() {
+    const uint16_t lo = u8();
+    return uint16_t(lo | (uint16_t(u8()) << 8));
+  }
+  uint32_t u32() {
+    uint32_t v = 0;
+    for (int i = 0; i < 4; ++i) v |= uint32_t(u8()) << (8 * i);
+    return v;
+  }
+  uint64_t u64() {
+    uint64_t v = 0;
+    for (int i = 0; i < 8; ++i) v |= uint64_t(u8()) << (8 * i);
+    return v;
+  }
+  float f32() { return std::bit_cast<float>(u32()); }
+  glm::vec3 vec3() {
+    const float x = f32(), y = f32();
+    return {x, y, f32()};
+  }
+  glm::mat4 mat4() {
+    glm::mat4 m;
+    for (int c = 0; c < 4; ++c)
+      for (int r = 0; r < 4; ++r) m[c][r] = f32();
+    return m;
+  }
+  std::string str() {
+    const uint32_t n = u32();
+    if (!take(n)) return {};
+    std::string s(reinterpret_cast<const char*>(bytes_.data() + at_), n);
+    at_ += n;
+    return s;
+  }
+  std::span<const uint8_t> blob(size_t n) {
+    if (!take(n)) return {};
+    const auto out = bytes_.subspan(at_, n);
+    at_ += n;
+    return out;
+  }
+  // True when `count` items of at least `bytes_each` bytes can still be there (guards resizes).
+  bool fits(uint64_t count, uint64_t bytes_each) {
+    if (failed_ || count > (bytes_.size() - at_) / bytes_each) return failed_ = true, false;
+    return true;
+  }
+  bool failed() const { return failed_; }
+  size_t remaining() const { return bytes_.size() - at_; }
+
+ private:
+  std::span<const uint8_t> bytes_;
+  size_t at_ = 0;
+  bool failed_ = false;
+};
+
+constexpr uint8_t kMagic[4] = {'S', 'P', 'H', 'R'};
+
+uint64_t fnv1a(std::span<const uint8_t> b) {
+  uint64_t h = 0xCBF29CE484222325ull;
+  for (uint8_t c : b) h = (h ^ c) * 0x100000001B3ull;
+  return h;
+}
+
+}  // namespace
+
+Status validate_rig(const SphereRig& rig) {
+  if (Status s = validate_binding(rig.binding); !s) return Error{"rig: " + s.message()};
+  const size_t vertices = rig.binding.vertices.size(), spheres = rig.binding.sphere_count();
+  const uint32_t k = rig.influences;
+  if (k != 4 && k != 8) return Error{"rig: " + std::to_string(k) + " influences per vertex (4 or 8)"};
+  if (rig.bind_positions.size() != vertices || rig.joints.size() != vertices * k || rig.weights.size() != vertices * k)
+    return Error{"rig: skin arrays do not match the binding's " + std::to_string(vertices) + " vertices"};
+  if (rig.joint_names.empty()) return Error{"rig: no joints"};
+  if (rig.inverse_binds.size() != rig.joint_names.size())
+    return Error{"rig: " + std::to_string(rig.inverse_binds.size()) + " inverse binds for " +
+                 std::to_string(rig.joint_names.size()) + " joints"};
+  for (size_t j = 0; j < rig.inverse_binds.size(); ++j)
+    if (!finite(rig.inverse_binds[j])) return Error{"rig: inverse_binds[" + std::to_string(j) + "] is not finite"};
+  for (size_t v = 0; v < vertices; ++v) {
+    if (!finite(rig.bind_positions[v])) return Error{"rig: bind_positions[" + std::to_string(v) + "] is not finite"};
+    for (uint32_t i = 0; i < k; ++i) {
+      const float w = rig.weights[v * k + i];
+      if (rig.joints[v * k + i] >= rig.joint_names.size())
+        return Error{"rig: vertex " + std::to_string(v) + ": joint " + std::to_string(rig.joints[v * k + i]) +
+                     " out of range (" + std::to_string(rig.joint_names.size()) + " joints)"};
+      if (!(w >= 0.0f) || !std::isfinite(w))
+        return Error{"rig: vertex " + std::to_string(v) + ": weight " + std::to_string(i) + " negative or not finite"};
+    }
+  }
+  if (rig.region_names.empty() || rig.region_parents.size() != rig.region_names.size())
+    return Error{"rig: " + std::to_string(rig.region_parents.size()) + " region parents for " +
+                 std::to_string(rig.region_names.size()) + " regions"};
+  if (auto filter = CollisionFilter::create(rig.region_parents); !filter)
+    return Error{"rig: regions: " + filter.error().message};
+  if (rig.sphere_regions.size() != spheres || rig.sphere_joints.size() != spheres)
+    return Error{"rig: per-sphere regions or joints do not match the " + std::to_string(spheres) + " spheres"};
+  for (size_t s = 0; s < spheres; ++s) {
+    if (rig.sphere_regions[s] >= rig.region_names.size())
+      return Error{"rig: spheres[" + std::to_string(s) + "]: region " + std::to_string(rig.sphere_regions[s]) +
+                   " out of range"};
+    if (rig.sphere_joints[s] >= rig.joint_names.size())
+      return Error{"rig: spheres[" + std::to_string(s) + "]: joint " + std::to_string(rig.sphere_joints[s]) +
+                   " out of range"};
+  }
+  if (!(rig.diagonal > 0.0f) || !std::isfinite(rig.diagonal)) return Error{"rig: diagonal must be finite and > 0"};
+  return {};
+}
+
+std::vector<uint8_t> serialize_rig(const SphereRig& rig) {
+  Writer w;
+  for (uint8_t c : kMagic) w.u8(c);
+  w.u32(kRigFormatVersion);
+  w.u32(rig.influences);
+  w.u32(uint32_t(rig.bind_positions.size()));
+  w.u32(uint32_t(rig.joint_names.size()));
+  w.u32(uint32_t(rig.region_names.size()));
+  w.u32(uint32_t(rig.sphere_regions.size()));
+  w.f32(rig.diagonal);
+  for (const glm::vec3& p : rig.bind_positions) w.vec3(p);
+  for (uint16_t j : rig.joints) w.u16(j);
+  for (float x : rig.weights) w.f32(x);
+  for (const std::string& n : rig.joint_names) w.str(n);
+  for (const glm::mat4& m : rig.inverse_binds) w.mat4(m);
+  for (const std::string& n : rig.region_names) w.str(n);
+  for (int32_t p : rig.region_parents) w.u32(uint32_t(p));
+  for (uint32_t r : rig.sphere_regions) w.u32(r);
+  for (uint32_t j : rig.sphere_joints) w.u32(j);
+  const std::vector<uint8_t> binding = serialize_binding(rig.binding);
+  w.u64(binding.size());
+  w.bytes.insert(w.bytes.end(), binding.begin(), binding.end());
+  w.u64(fnv1a(w.bytes));
+  return std::move(w.bytes);
+}
+
+Result<SphereRig> deserialize_rig(std::span<const uint8_t> bytes) {
+  if (bytes.size() < 4 + 4 + 8) return Error{"rig file: " + std::to_string(bytes.size()) + " bytes, too short"};
+  if (std::memcmp(bytes.data(), kMagic, 4) != 0) return Error{"rig file: bad magic (not an SPHR file)"};
+  Reader r(bytes.subspan(4));
+  const uint32_t version = r.u32();
+  if (version != kRigFormatVersion)
+    return Error{"rig file: format version " + std::to_string(version) + ", this build reads " +
+                 std::to_string(kRigFormatVersion)};
+  const auto body = bytes.first(bytes.size() - 8);
+  if (Reader(bytes.subspan(bytes.size() - 8)).u64() != fnv1a(body))
+    return Error{"rig file: checksum mismatch (truncated or corrupt)"};
+  Reader b(body.subspan(8));
+  SphereRig rig;
+  rig.influences = b.u32();
+  const uint32_t vertices = b.u32(), joints = b.u32(), regions = b.u32(), spheres = b.u32();
+  rig.diagonal = b.f32();
+  if (rig.influences != 4 && rig.influences != 8)
+    return Error{"rig file: " + std::to_string(rig.influences) + " influences per vertex (4 or 8)"};
+  const uint64_t k = rig.influences;
+  if (!b.fits(vertices, 12 + 6 * k) || !b.fits(joints, 4 + 64) || !b.fits(regions, 8) || !b.fits(spheres, 8))
+    return Error{"rig file: counts larger than the file"};
+  rig.bind_positions.resize(vertices);
+  for (auto& p : rig.bind_positions) p = b.vec3();
+  rig.joints.resize(vertices * k);
+  for (auto& j : rig.joints) j = b.u16();
+  rig.weights.resize(vertices * k);
+  for (auto& x : rig.weights) x = b.f32();
+  rig.joint_names.resize(joints);
+  for (auto& n : rig.joint_names) n = b.str();
+  rig.inverse_binds.resize(joints);
+  for (auto& m : rig.inverse_binds) m = b.mat4();
+  rig.region_names.resize(regions);
+  for (auto& n : rig.region_names) n = b.str();
+  rig.region_parents.resize(regions);
+  for (auto& p : rig.region_parents) p = int32_t(b.u32());
+  rig.sphere_regions.resize(spheres);
+  for (auto& x : rig.sphere_regions) x = b.u32();
+  rig.sphere_joints.resize(spheres);
+  for (auto& x : rig.sphere_joints) x = b.u32();
+  const uint64_t blob_size = b.u64();
+  if (b.failed() || blob_size != b.remaining())
+    return Error{"rig file: sizes do not add up (" + std::to_string(b.remaining()) + " bytes left for the binding)"};
+  auto binding = deserialize_binding(b.blob(blob_size));
+  if (!binding) return Error{"rig file: " + binding.error().message};
+  rig.binding = std::move(binding).value();
+  if (Status s = validate_rig(rig); !s) return Error{"rig file: " + s.message()};
+  return rig;
+}
+
+Result<SphereRig> read_rig_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Error{path + ": cannot open"};
+  const std::vector<uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) return Error{path + ": read error"};
+  auto rig = deserialize_rig(bytes);
+  if (!rig) return Error{path + ": " + rig.error().message};
+  return rig;
+}
+
+}  // namespace spherig

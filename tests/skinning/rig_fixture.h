@@ -1,0 +1,70 @@
+// The default character, fitted once per test process, and its rig (shared by the runtime tests).
+#pragma once
+
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "spherig/character_fit.h"
+#include "spherig/character_rig.h"
+#include "spherig/contact.h"
+#include "spherig/gltf_loader.h"
+#include "spherig/sphere_rig.h"
+
+namespace spherig::test {
+
+struct RigFixture {
+  Character character;
+  CharacterFit fit;
+  SphereRig rig;
+  bool ok = false;
+};
+
+inline const RigFixture& humanoid_rig() {
+  static const RigFixture f = [] {
+    RigFixture out;
+    auto c = load_character(std::string(SPHERIG_DATA_DIR) + "/humanoid.glb");
+    EXPECT_TRUE(c.ok()) << c.error().message;
+    if (!c) return out;
+    out.character = std::move(c).value();
+    auto fit = fit_character(out.character, CharacterFitOptions{});
+    EXPECT_TRUE(fit.ok()) << fit.error().message;
+    if (!fit) return out;
+    out.fit = std::move(fit).value();
+    auto binding = bind_spheres(out.character.bind_mesh, out.fit.body.set);
+    EXPECT_TRUE(binding.ok()) << binding.error().message;
+    if (!binding) return out;
+    std::vector<uint32_t> regions;
+    for (const FittedSphere& s : out.fit.body.set.spheres) regions.push_back(s.region);
+    auto rig = make_sphere_rig(out.character, binding.value(), out.fit.sphere_joint, regions, out.fit.regions);
+    EXPECT_TRUE(rig.ok()) << rig.error().message;
+    if (!rig) return out;
+    out.rig = std::move(rig).value();
+    out.ok = true;
+    return out;
+  }();
+  return f;
+}
+
+// Frames of a clip at `fps`: t = start + k / fps up to the end.
+inline std::vector<float> frame_times(const Clip& clip, double fps) {
+  std::vector<float> t;
+  const uint32_t n = uint32_t(std::floor(double(clip.duration) * fps + 1e-6)) + 1;
+  for (uint32_t k = 0; k < n; ++k) t.push_back(float(double(clip.start) + k / fps));
+  return t;
+}
+
+inline bool same_bits(const Sphere& a, const Sphere& b) { return std::memcmp(&a, &b, sizeof(Sphere)) == 0; }
+
+// Contacts compared field by field, bit for bit (joint ids left out: callers' id spaces differ).
+inline bool same_geometry(const Contact& a, const Contact& b) {
+  return a.a == b.a && a.b == b.b && a.region_a == b.region_a && a.region_b == b.region_b && a.kind == b.kind &&
+         std::memcmp(&a.depth, &b.depth, sizeof(float)) == 0 &&
+         std::memcmp(&a.normal, &b.normal, sizeof(glm::vec3)) == 0 &&
+         std::memcmp(&a.point, &b.point, sizeof(glm::vec3)) == 0;
+}
+
+}  // namespace spherig::test
