@@ -46,6 +46,7 @@ set(SPHERIG_SHARED_DATA_DIR "${_spherig_shared}" CACHE PATH "Shared third-party 
 
 add_subdirectory(lib)
 add_subdirectory(skinning)
+include(cmake/spherig_package.cmake)
 add_subdirectory(examples)
 
 if(SPHERIG_TESTS OR SPHERIG_BENCHMARKS)

@@ -34,3 +34,7 @@ target_include_directories(humanoid_generator PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 target_link_libraries(humanoid_generator PUBLIC spherig_core glm::glm PRIVATE TinyGLTF::TinyGLTF OpenMeshCore OpenMeshTools)
 add_executable(make_humanoid make_humanoid/main.cpp)
 target_link_libraries(make_humanoid PRIVATE humanoid_generator spherig_core CLI11::CLI11)
+
+# The API guide's example (docs/api.md), built against the targets an outside project links.
+add_executable(api_example api_example/api_example.cpp)
+target_link_libraries(api_example PRIVATE spherig::spherig spherig::skinning)

@@ -260,3 +260,27 @@ if(SPHERIG_TESTS)
   add_test(NAME make_humanoid_runs
     COMMAND make_humanoid -o ${CMAKE_CURRENT_BINARY_DIR}/humanoid_generated.glb)
 endif()
+
+# The public API (docs/api.md): the guide's example runs on the default character, fitting now
+# and from the rig `spherig fit` wrote; the guide quotes the example verbatim; an outside project
+# builds and runs against the installed package.
+if(SPHERIG_TESTS)
+  set(humanoid_rig "${CMAKE_BINARY_DIR}/play/humanoid_spheres.sphr")
+  add_test(NAME api_example_fit COMMAND api_example "${SPHERIG_DATA_DIR}/humanoid.glb")
+  add_test(NAME api_example_rig COMMAND api_example "${SPHERIG_DATA_DIR}/humanoid.glb" "${humanoid_rig}")
+  add_test(NAME api_example_bad_rig COMMAND api_example "${SPHERIG_DATA_DIR}/humanoid.glb" "${SPHERIG_DATA_DIR}/humanoid.glb")
+  set_tests_properties(api_example_bad_rig PROPERTIES WILL_FAIL TRUE)
+  set_tests_properties(api_example_rig PROPERTIES FIXTURES_REQUIRED humanoid_spheres)
+  add_test(NAME api_doc_quotes_example
+           COMMAND ${CMAKE_COMMAND} -DDOC=${PROJECT_SOURCE_DIR}/docs/api.md -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/package/check_doc_example.cmake)
+  add_test(NAME package_consumer
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DPREFIX=${CMAKE_BINARY_DIR}/package/prefix
+                   -DCONSUMER_SOURCE=${CMAKE_CURRENT_SOURCE_DIR}/package/consumer
+                   -DCONSUMER_BUILD=${CMAKE_BINARY_DIR}/package/consumer -DCXX=${CMAKE_CXX_COMPILER}
+                   "-DGENERATOR=${CMAKE_GENERATOR}" -DBUILD_TYPE=${CMAKE_BUILD_TYPE} "-DSANITIZE=${SPHERIG_SANITIZE}"
+                   "-DLAUNCHER=${CMAKE_CXX_COMPILER_LAUNCHER}" -DRIG=${humanoid_rig}
+                   -DGLB=${SPHERIG_DATA_DIR}/humanoid.glb
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/package/run_consumer.cmake)
+  set_tests_properties(package_consumer PROPERTIES FIXTURES_REQUIRED humanoid_spheres TIMEOUT 600)
+endif()

@@ -34,3 +34,8 @@ target_link_libraries(exact_contact_benchmark PRIVATE spherig_core benchmark::be
 add_executable(render_benchmark render_benchmark.cpp)
 target_link_libraries(render_benchmark PRIVATE spherig_skinning spherig_core benchmark::benchmark)
 target_compile_definitions(render_benchmark PRIVATE SPHERIG_DATA_DIR="${SPHERIG_DATA_DIR}")
+
+# Crowds: characters refitted and queried per second with 1 and 2 threads, cost from 1 to 1,000.
+add_executable(crowd_benchmark crowd_benchmark.cpp)
+target_link_libraries(crowd_benchmark PRIVATE spherig_skinning spherig_runtime spherig_core benchmark::benchmark)
+target_compile_definitions(crowd_benchmark PRIVATE SPHERIG_DATA_DIR="${SPHERIG_DATA_DIR}")

@@ -1,0 +1,154 @@
+// Crowds (issue 9): N copies of data/humanoid.glb, each at its own phase of one of its four
+// clips, refitted (closed form) and queried for self-collision per frame by CrowdUpdater.
+// Prints characters per second with 1 and 2 threads, the scaling ratio (goal >= 1.8 on 2
+// cores) and the cost per character from 1 to 1,000 characters (goal: flat, i.e. linear total
+// cost). Joint matrices are precomputed (30 fps, every clip): the engine's animation is in
+// neither side; copying them into the instances is. A hash of the crowd's first frame (spheres
+// and contacts) is printed per case: it must not depend on the thread count.
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "spherig/character_rig.h"
+#include "spherig/crowd.h"
+#include "spherig/gltf_loader.h"
+#include "spherig/pose_sampler.h"
+
+namespace {
+
+using namespace spherig;
+
+struct Fixture {
+  SphereRig rig;
+  std::vector<std::vector<glm::mat4>> frames;  // skinning matrices, every clip at 30 fps
+  std::string problem;
+};
+
+const Fixture& fixture() {
+  static const Fixture f = [] {
+    Fixture out;
+    auto c = load_character(std::string(SPHERIG_DATA_DIR) + "/humanoid.glb");
+    if (!c) return out.problem = c.error().message, out;
+    auto rig = fit_sphere_rig(c.value());
+    if (!rig) return out.problem = rig.error().message, out;
+    out.rig = std::move(rig).value();
+    Pose pose = make_pose(c.value());
+    for (const Clip& clip : c.value().clips)
+      for (float t = 0.0f; t <= clip.duration; t += 1.0f / 30.0f) {
+        sample_pose(c.value(), &clip, clip.start + t, TimeWrap::kClamp, pose);
+        out.frames.push_back(pose.skinning);
+      }
+    return out;
+  }();
+  return f;
+}
+
+// Character i at frame `frame`: its own offset into the frame table.
+void pose_crowd(const Fixture& f, uint64_t frame, std::span<RigInstance> crowd) {
+  for (size_t i = 0; i < crowd.size(); ++i) {
+    const auto& m = f.frames[(frame + i * 37) % f.frames.size()];
+    std::memcpy(crowd[i].joint_matrices().data(), m.data(), m.size() * sizeof(glm::mat4));
+  }
+}
+
+uint64_t crowd_hash(std::span<const RigInstance> crowd) {
+  uint64_t h = 0xCBF29CE484222325ull;
+  auto mix = [&](const void* p, size_t n) {
+    for (size_t i = 0; i < n; ++i) h = (h ^ static_cast<const uint8_t*>(p)[i]) * 0x100000001B3ull;
+  };
+  for (const RigInstance& r : crowd) {
+    mix(r.spheres().data(), r.spheres().size_bytes());
+    for (const Contact& c : r.contacts()) mix(&c.depth, sizeof(float)), mix(&c.a, 2 * sizeof(uint32_t));
+  }
+  return h;
+}
+
+std::map<std::string, uint64_t>& hashes() {
+  static std::map<std::string, uint64_t> h;
+  return h;
+}
+
+void BM_Crowd(benchmark::State& state) {
+  const Fixture& f = fixture();
+  if (!f.problem.empty()) return state.SkipWithError(f.problem.c_str());
+  const uint32_t threads = uint32_t(state.range(0)), characters = uint32_t(state.range(1));
+  std::vector<RigInstance> crowd;
+  for (uint32_t i = 0; i < characters; ++i) crowd.push_back(RigInstance::create(f.rig).value());
+  CrowdUpdater pool(threads);
+  pose_crowd(f, 0, crowd);
+  if (Status s = pool.update(crowd); !s) return state.SkipWithError(s.message().c_str());
+  const uint64_t h = crowd_hash(crowd);
+  const std::string key = std::to_string(characters) + " characters, " + std::to_string(threads) + " threads";
+  hashes()[key] = h;
+  uint64_t frame = 1, contacts = 0;
+  for (auto _ : state) {
+    pose_crowd(f, frame++, crowd);
+    if (Status s = pool.update(crowd); !s) return state.SkipWithError(s.message().c_str());
+    contacts += crowd[0].contacts().size();
+  }
+  benchmark::DoNotOptimize(contacts);
+  state.SetItemsProcessed(int64_t(state.iterations()) * characters);
+  state.counters["characters"] = characters;
+}
+
+BENCHMARK(BM_Crowd)
+    ->ArgNames({"threads", "characters"})
+    ->ArgsProduct({{1, 2}, {1, 10, 100, 1000}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+class CrowdReporter : public benchmark::ConsoleReporter {
+ public:
+  void ReportRuns(const std::vector<Run>& runs) override {
+    for (const Run& run : runs)
+      if (!run.error_occurred && run.counters.count("characters")) per_char_[run.benchmark_name()] = per_character(run);
+    ConsoleReporter::ReportRuns(runs);
+  }
+  void Finalize() override {
+    ConsoleReporter::Finalize();
+    const Fixture& f = fixture();
+    std::printf("\ncrowd of data/humanoid.glb: %u spheres, %u bound vertices, %u joints per character; real time\n",
+                f.rig.sphere_count(), f.rig.vertex_count(), f.rig.joint_count());
+    std::printf("%10s %14s %14s %9s %14s %14s\n", "characters", "1T chars/s", "2T chars/s", "2T/1T", "1T us/char",
+                "2T us/char");
+    for (int n : {1, 10, 100, 1000}) {
+      const double t1 = lookup(1, n), t2 = lookup(2, n);
+      if (t1 <= 0 || t2 <= 0) continue;
+      std::printf("%10d %14.0f %14.0f %9.2f %14.2f %14.2f\n", n, 1e6 / t1, 1e6 / t2, t1 / t2, t1, t2);
+    }
+    const double base = lookup(1, 1), big = lookup(1, 1000);
+    if (base > 0 && big > 0)
+      std::printf("cost per character at 1000 / at 1 (1 thread): %.2f (1 = linear)\n", big / base);
+    std::printf("scaling goal: 2T/1T >= 1.8 on 2 cores\nfirst-frame hashes (equal across thread counts):\n");
+    for (const auto& [key, h] : hashes())
+      std::printf("  %-28s %016llx\n", key.c_str(), (unsigned long long)h);
+  }
+
+ private:
+  // Microseconds of real time per character.
+  static double per_character(const Run& run) {
+    return run.real_accumulated_time * 1e6 / (double(run.iterations) * double(run.counters.at("characters").value));
+  }
+  double lookup(int threads, int n) {
+    const auto it = per_char_.find("BM_Crowd/threads:" + std::to_string(threads) + "/characters:" + std::to_string(n) +
+                                   "/real_time");
+    return it == per_char_.end() ? 0.0 : it->second;
+  }
+  std::map<std::string, double> per_char_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  CrowdReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  benchmark::Shutdown();
+  return 0;
+}

@@ -1,0 +1,20 @@
+# cmake -P script: the code block that follows the marker line
+#   <!-- example: FILE -->
+# in DOC must equal FILE (relative to SOURCE_DIR) byte for byte. -D: DOC, SOURCE_DIR.
+file(READ "${DOC}" doc)
+string(REGEX MATCH "<!-- example: ([^ ]+) -->\n```cpp\n" marker "${doc}")
+if(NOT marker)
+  message(FATAL_ERROR "${DOC}: no '<!-- example: FILE -->' marker followed by a ```cpp block")
+endif()
+set(file "${CMAKE_MATCH_1}")
+string(FIND "${doc}" "${marker}" at)
+string(LENGTH "${marker}" marker_length)
+math(EXPR start "${at} + ${marker_length}")
+string(SUBSTRING "${doc}" ${start} -1 rest)
+string(FIND "${rest}" "```\n" end)
+string(SUBSTRING "${rest}" 0 ${end} block)
+file(READ "${SOURCE_DIR}/${file}" code)
+if(NOT block STREQUAL code)
+  message(FATAL_ERROR "${DOC}: the example block differs from ${file}; paste the file into the doc again")
+endif()
+message(STATUS "${DOC} quotes ${file} verbatim")
