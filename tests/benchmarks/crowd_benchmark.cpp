@@ -6,6 +6,7 @@
 // neither side; copying them into the instances is. A hash of the crowd's first frame (spheres
 // and contacts) is printed per case: it must not depend on the thread count.
 #include <cstdio>
+#include <ctime>
 #include <cstring>
 #include <map>
 #include <memory>
@@ -68,6 +69,13 @@ uint64_t crowd_hash(std::span<const RigInstance> crowd) {
   return h;
 }
 
+// CPU seconds of the whole process (every thread), to see the parallel overhead on a loaded machine.
+double process_cpu() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
 std::map<std::string, uint64_t>& hashes() {
   static std::map<std::string, uint64_t> h;
   return h;
@@ -86,12 +94,15 @@ void BM_Crowd(benchmark::State& state) {
   const std::string key = std::to_string(characters) + " characters, " + std::to_string(threads) + " threads";
   hashes()[key] = h;
   uint64_t frame = 1, contacts = 0;
+  const double cpu0 = process_cpu();
   for (auto _ : state) {
     pose_crowd(f, frame++, crowd);
     if (Status s = pool.update(crowd); !s) return state.SkipWithError(s.message().c_str());
     contacts += crowd[0].contacts().size();
   }
+  const double cpu = process_cpu() - cpu0;
   benchmark::DoNotOptimize(contacts);
+  state.counters["cpu_us_per_char"] = 1e6 * cpu / (double(state.iterations()) * characters);
   state.SetItemsProcessed(int64_t(state.iterations()) * characters);
   state.counters["characters"] = characters;
 }
@@ -106,7 +117,10 @@ class CrowdReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& run : runs)
-      if (!run.error_occurred && run.counters.count("characters")) per_char_[run.benchmark_name()] = per_character(run);
+      if (!run.error_occurred && run.counters.count("characters")) {
+        per_char_[run.benchmark_name()] = per_character(run);
+        cpu_[run.benchmark_name()] = run.counters.at("cpu_us_per_char").value;
+      }
     ConsoleReporter::ReportRuns(runs);
   }
   void Finalize() override {
@@ -114,16 +128,21 @@ class CrowdReporter : public benchmark::ConsoleReporter {
     const Fixture& f = fixture();
     std::printf("\ncrowd of data/humanoid.glb: %u spheres, %u bound vertices, %u joints per character; real time\n",
                 f.rig.sphere_count(), f.rig.vertex_count(), f.rig.joint_count());
-    std::printf("%10s %14s %14s %9s %14s %14s\n", "characters", "1T chars/s", "2T chars/s", "2T/1T", "1T us/char",
-                "2T us/char");
+    std::printf("%10s %11s %11s %7s %11s %11s %13s %13s\n", "characters", "1T chars/s", "2T chars/s", "2T/1T",
+                "1T us/char", "2T us/char", "1T CPU us/ch", "2T CPU us/ch");
     for (int n : {1, 10, 100, 1000}) {
-      const double t1 = lookup(1, n), t2 = lookup(2, n);
+      const double t1 = lookup(per_char_, 1, n), t2 = lookup(per_char_, 2, n);
       if (t1 <= 0 || t2 <= 0) continue;
-      std::printf("%10d %14.0f %14.0f %9.2f %14.2f %14.2f\n", n, 1e6 / t1, 1e6 / t2, t1 / t2, t1, t2);
+      std::printf("%10d %11.0f %11.0f %7.2f %11.1f %11.1f %13.1f %13.1f\n", n, 1e6 / t1, 1e6 / t2, t1 / t2, t1, t2,
+                  lookup(cpu_, 1, n), lookup(cpu_, 2, n));
     }
-    const double base = lookup(1, 1), big = lookup(1, 1000);
+    const double base = lookup(per_char_, 1, 1), big = lookup(per_char_, 1, 1000);
+    const double cbase = lookup(cpu_, 1, 1), cbig = lookup(cpu_, 1, 1000);
     if (base > 0 && big > 0)
-      std::printf("cost per character at 1000 / at 1 (1 thread): %.2f (1 = linear)\n", big / base);
+      std::printf("cost per character at 1000 / at 1 (1 thread): real %.2f, CPU %.2f (1 = linear)\n", big / base,
+                  cbig / cbase);
+    std::printf("CPU us/ch counts every thread of the process: 2T/1T CPU near 1 means no parallel overhead,\n"
+                "so on an idle 2-core machine the real-time ratio approaches 2; on a loaded one it cannot.\n");
     std::printf("scaling goal: 2T/1T >= 1.8 on 2 cores\nfirst-frame hashes (equal across thread counts):\n");
     for (const auto& [key, h] : hashes())
       std::printf("  %-28s %016llx\n", key.c_str(), (unsigned long long)h);
@@ -134,12 +153,12 @@ class CrowdReporter : public benchmark::ConsoleReporter {
   static double per_character(const Run& run) {
     return run.real_accumulated_time * 1e6 / (double(run.iterations) * double(run.counters.at("characters").value));
   }
-  double lookup(int threads, int n) {
-    const auto it = per_char_.find("BM_Crowd/threads:" + std::to_string(threads) + "/characters:" + std::to_string(n) +
+  static double lookup(const std::map<std::string, double>& table, int threads, int n) {
+    const auto it = table.find("BM_Crowd/threads:" + std::to_string(threads) + "/characters:" + std::to_string(n) +
                                    "/real_time");
-    return it == per_char_.end() ? 0.0 : it->second;
+    return it == table.end() ? 0.0 : it->second;
   }
-  std::map<std::string, double> per_char_;
+  std::map<std::string, double> per_char_, cpu_;
 };
 
 }  // namespace
