@@ -113,14 +113,35 @@ BENCHMARK(BM_Crowd)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
+// One character, one thread, without the pool: the refit alone and refit + query, for the split.
+void BM_OneCharacter(benchmark::State& state) {
+  const Fixture& f = fixture();
+  if (!f.problem.empty()) return state.SkipWithError(f.problem.c_str());
+  RigOptions options;
+  options.query = state.range(0) != 0;
+  auto created = RigInstance::create(f.rig, options);
+  if (!created) return state.SkipWithError(created.error().message.c_str());
+  std::vector<RigInstance> one;
+  one.push_back(std::move(created).value());
+  uint64_t frame = 0;
+  for (auto _ : state) {
+    pose_crowd(f, frame++, one);
+    if (Status s = one[0].update(); !s) return state.SkipWithError(s.message().c_str());
+  }
+}
+BENCHMARK(BM_OneCharacter)->ArgName("query")->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
 class CrowdReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
-    for (const Run& run : runs)
+    for (const Run& run : runs) {
+      if (!run.error_occurred && run.benchmark_name().rfind("BM_OneCharacter", 0) == 0)
+        one_[run.benchmark_name()] = run.GetAdjustedCPUTime();
       if (!run.error_occurred && run.counters.count("characters")) {
         per_char_[run.benchmark_name()] = per_character(run);
         cpu_[run.benchmark_name()] = run.counters.at("cpu_us_per_char").value;
       }
+    }
     ConsoleReporter::ReportRuns(runs);
   }
   void Finalize() override {
@@ -143,6 +164,10 @@ class CrowdReporter : public benchmark::ConsoleReporter {
                   cbig / cbase);
     std::printf("CPU us/ch counts every thread of the process: 2T/1T CPU near 1 means no parallel overhead,\n"
                 "so on an idle 2-core machine the real-time ratio approaches 2; on a loaded one it cannot.\n");
+    const double refit = one_["BM_OneCharacter/query:0"], both = one_["BM_OneCharacter/query:1"];
+    if (refit > 0 && both > 0)
+      std::printf("one character, CPU us: refit %.1f, refit + query %.1f (query %.0f %%)\n", refit, both,
+                  100.0 * (both - refit) / both);
     std::printf("scaling goal: 2T/1T >= 1.8 on 2 cores\nfirst-frame hashes (equal across thread counts):\n");
     for (const auto& [key, h] : hashes())
       std::printf("  %-28s %016llx\n", key.c_str(), (unsigned long long)h);
@@ -158,7 +183,7 @@ class CrowdReporter : public benchmark::ConsoleReporter {
                                    "/real_time");
     return it == table.end() ? 0.0 : it->second;
   }
-  std::map<std::string, double> per_char_, cpu_;
+  std::map<std::string, double> per_char_, cpu_, one_;
 };
 
 }  // namespace
