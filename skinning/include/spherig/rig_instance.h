@@ -76,8 +76,8 @@ class RigInstance {
   // The last update()'s result (ok before the first).
   const Status& status() const { return status_; }
 
-  // Forgets the previous frame's minimum-ball warm starts (e.g. after a teleport or a cut).
-  // Results do not depend on it except through the warm start (bitwise equal in tests).
+  // Forgets the previous frame's minimum-ball warm starts (e.g. after a cut to another clip),
+  // as CharacterRefit::reset does; the same frames after the same resets give the same bits.
   void reset();
 
   // Outputs of the last update(), in model units and model space.
