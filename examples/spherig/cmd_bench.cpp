@@ -6,7 +6,7 @@
 // and the speed of both sides measured in the same run (steady_clock, docs/self_collision.md).
 #include <memory>
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <optional>
@@ -29,6 +29,8 @@ namespace spherig::cli {
 namespace {
 
 constexpr const char* kBaseline = "Embree 3 rtcCollide + exact triangle tests";
+// Most first-contact exact queries per frame averaged for its time (each takes 10-1000 us).
+constexpr uint32_t kExactRepeat = 10;
 
 struct BenchCommand {
   std::vector<std::string> files;
@@ -42,6 +44,7 @@ struct BenchCommand {
   uint32_t repeat = 100;
   std::string csv;
   bool json = false;
+  bool wall_clock = false;
   FitArguments fit;
 };
 
@@ -68,14 +71,16 @@ struct ClipTally {
   ItemCounts items;
   Miss worst;
   std::vector<ItemCounts> by_pair;  // per filter pair (SelfCollision::pairs order)
-  double refit_s = 0, sphere_query_s = 0, pose_s = 0, mesh_s = 0, exact_query_s = 0, exact_full_s = 0;
+  double refit_s = 0, sphere_query_s = 0, sphere_all_s = 0, pose_s = 0, mesh_s = 0, exact_query_s = 0,
+         exact_full_s = 0;
   void add(const ClipTally& o) {
     frames += o.frames;
     items.add(o.items);
     by_pair.resize(o.by_pair.size());
     for (size_t i = 0; i < o.by_pair.size(); ++i) by_pair[i].add(o.by_pair[i]);
     if (o.worst.any && o.worst.worse_than(worst)) worst = o.worst;
-    refit_s += o.refit_s, sphere_query_s += o.sphere_query_s, pose_s += o.pose_s, mesh_s += o.mesh_s;
+    refit_s += o.refit_s, sphere_query_s += o.sphere_query_s, sphere_all_s += o.sphere_all_s;
+    pose_s += o.pose_s, mesh_s += o.mesh_s;
     exact_query_s += o.exact_query_s, exact_full_s += o.exact_full_s;
   }
   double mean(double sum) const { return frames ? sum / frames : 0.0; }
@@ -115,6 +120,8 @@ nlohmann::json tally_json(const std::string& file, const ClipTally& c, const Reg
                       {"sphere_query_s", c.mean(c.sphere_query_s)},
                       {"exact_query_s", c.mean(c.exact_query_s)},
                       {"exact_full_query_s", c.mean(c.exact_full_s)},
+                      {"sphere_all_contacts_query_s", c.mean(c.sphere_all_s)},
+                      {"speed_ratio_all_contacts", c.sphere_all_s > 0 ? c.exact_query_s / c.sphere_all_s : 0.0},
                       {"speed_ratio", c.speed_ratio()},
                       {"sphere_path_s", c.sphere_path_s()},
                       {"exact_path_s", c.exact_path_s()},
@@ -157,6 +164,9 @@ void print_tally(const ClipTally& c, const RegionMap& regions, std::span<const R
   std::printf("  query: spheres %s, exact %s (full counts %s): exact/sphere %.0fx  [goal >= 500x: %s]\n",
               format_time(c.mean(c.sphere_query_s)).c_str(), format_time(c.mean(c.exact_query_s)).c_str(),
               format_time(c.mean(c.exact_full_s)).c_str(), ratio, ratio >= 500.0 ? "met" : "MISSED");
+  std::printf("  every sphere contact (not only the deepest per pair): %s, exact/sphere %.0fx\n",
+              format_time(c.mean(c.sphere_all_s)).c_str(),
+              c.sphere_all_s > 0 ? c.exact_query_s / c.sphere_all_s : 0.0);
   std::printf("  whole path: spheres %s (pose + subset skinning + refit %s, query %s) vs exact %s (pose %s, full "
               "skinning + BVH refit %s, query %s): %.1fx  [goal >= 20x: %s]\n",
               format_time(c.sphere_path_s()).c_str(), format_time(c.mean(c.refit_s)).c_str(),
@@ -222,8 +232,16 @@ int bench_file(const BenchCommand& cmd, const std::string& file, const Character
   CharacterRefit& refit = refit_made.value();
   Pose pose = make_pose(character);
 
-  using Clock = std::chrono::steady_clock;
-  auto seconds = [](Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double>(b - a).count(); };
+  // Thread CPU time by default: on a loaded machine wall time also counts the time the process
+  // waits for a core, which lands on whichever side is running. Everything timed runs on this
+  // thread (Embree device "threads=1", no other threads).
+  const clockid_t clock_id = cmd.wall_clock ? CLOCK_MONOTONIC : CLOCK_THREAD_CPUTIME_ID;
+  const auto now = [clock_id] {
+    timespec ts;
+    clock_gettime(clock_id, &ts);
+    return double(ts.tv_sec) + 1e-9 * double(ts.tv_nsec);
+  };
+  auto seconds = [](double a, double b) { return b - a; };
   const bool tty = stderr_is_tty() && !cmd.json;
   std::vector<ClipTally> tallies;
   for (const Clip* clip : clips) {
@@ -237,30 +255,38 @@ int bench_file(const BenchCommand& cmd, const std::string& file, const Character
       auto frame_fail = [&](const std::string& what) {
         return fail(file + ": " + clip->name + " frame " + std::to_string(k) + ": " + what);
       };
-      // Sphere path: pose + subset skinning + refit, then the query (repeated for a stable mean).
-      const Clock::time_point t0 = Clock::now();
+      // Sphere path: pose + subset skinning + refit, then the query (repeated for a stable mean):
+      // every contact, then the deepest per region pair (the items; the state kept).
+      const double t0 = now();
       if (Status s = refit.update(clip, t, TimeWrap::kClamp); !s) return frame_fail(s.message());
-      const Clock::time_point t1 = Clock::now();
+      const double t1 = now();
+      for (uint32_t r = 0; r < cmd.repeat; ++r)
+        if (Status s = sc.query_spheres(refit.spheres(), ContactMode::kAll); !s) return frame_fail(s.message());
+      const double t1b = now();
       for (uint32_t r = 0; r < cmd.repeat; ++r)
         if (Status s = sc.query_spheres(refit.spheres()); !s) return frame_fail(s.message());
-      const Clock::time_point t2 = Clock::now();
+      const double t2 = now();
       // Exact path: pose + full-mesh skinning + BVH refit, then the first-contact query (the
-      // fastest exact answer to "do these regions touch"), then the full counts for the report.
+      // fastest exact answer to "do these regions touch"; repeated like the sphere query, up to
+      // kExactRepeat times, so both are timed warm), then the full counts for the report.
       sample_pose(character, clip, t, TimeWrap::kClamp, pose);
-      const Clock::time_point t3 = Clock::now();
+      const double t3 = now();
       if (Status s = sc.pose_mesh(pose.skinning); !s) return frame_fail(s.message());
-      const Clock::time_point t4 = Clock::now();
-      if (Status s = sc.query_exact(ExactContactMode::kFirst); !s) return frame_fail(s.message());
-      const Clock::time_point t5 = Clock::now();
+      const double t4 = now();
+      const uint32_t exact_repeat = std::min(cmd.repeat, kExactRepeat);
+      for (uint32_t r = 0; r < exact_repeat; ++r)
+        if (Status s = sc.query_exact(ExactContactMode::kFirst); !s) return frame_fail(s.message());
+      const double t5 = now();
       if (Status s = sc.query_exact(ExactContactMode::kFull); !s) return frame_fail(s.message());
-      const Clock::time_point t6 = Clock::now();
+      const double t6 = now();
 
-      const double refit_s = seconds(t0, t1), query_s = seconds(t1, t2) / cmd.repeat, pose_s = seconds(t2, t3);
-      const double mesh_s = seconds(t3, t4), exact_s = seconds(t4, t5), full_s = seconds(t5, t6);
+      const double refit_s = seconds(t0, t1), all_s = seconds(t1, t1b) / cmd.repeat;
+      const double query_s = seconds(t1b, t2) / cmd.repeat, pose_s = seconds(t2, t3);
+      const double mesh_s = seconds(t3, t4), exact_s = seconds(t4, t5) / exact_repeat, full_s = seconds(t5, t6);
       const ItemCounts n = sc.count_items();
       tally.items.add(n);
       ++tally.frames;
-      tally.refit_s += refit_s, tally.sphere_query_s += query_s, tally.pose_s += pose_s;
+      tally.refit_s += refit_s, tally.sphere_query_s += query_s, tally.sphere_all_s += all_s, tally.pose_s += pose_s;
       tally.mesh_s += mesh_s, tally.exact_query_s += exact_s, tally.exact_full_s += full_s;
       for (size_t i = 0; i < sc.pairs().size(); ++i) {
         const ExactPairContact& e = sc.exact()[i];
@@ -274,11 +300,11 @@ int bench_file(const BenchCommand& cmd, const std::string& file, const Character
         if (m.worse_than(tally.worst)) tally.worst = m;
       }
       char row[512];
-      std::snprintf(row, sizeof row, "%s,%s,%u,%.9g,%llu,%llu,%llu,%llu,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
+      std::snprintf(row, sizeof row, "%s,%s,%u,%.9g,%llu,%llu,%llu,%llu,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
                     nlohmann::json(file).dump().c_str(), nlohmann::json(clip->name).dump().c_str(), k, double(t),
                     (unsigned long long)n.items, (unsigned long long)n.tp, (unsigned long long)n.fp,
                     (unsigned long long)n.fn, query_s, exact_s, full_s, refit_s, refit_s + query_s, pose_s, mesh_s,
-                    pose_s + mesh_s + exact_s, (pose_s + mesh_s + exact_s) / (refit_s + query_s));
+                    pose_s + mesh_s + exact_s, (pose_s + mesh_s + exact_s) / (refit_s + query_s), all_s);
       csv += row;
       if (tty) std::fprintf(stderr, "\r%s: frame %u/%u ", clip->name.c_str(), k + 1, frames);
     }
@@ -302,8 +328,10 @@ int bench_file(const BenchCommand& cmd, const std::string& file, const Character
   std::printf("  D = %.4g (rest pose); exact contact: intersection or distance <= %.3g %% D; sphere contact: overlap",
               double(diagonal), 100.0 * sc.threshold() / diagonal);
   if (cmd.margin > 0) std::printf(" or gap <= %.3g %% D", 100.0 * cmd.margin);
-  std::printf("\n  baseline: %s (first-contact mode, single thread); sphere query mean of %u repeats per frame\n",
-              kBaseline, cmd.repeat);
+  std::printf("\n  baseline: %s (first-contact mode, single thread); sphere query mean of %u repeats per frame, "
+              "exact of %u; %s\n",
+              kBaseline, cmd.repeat, std::min(cmd.repeat, kExactRepeat),
+              cmd.wall_clock ? "wall clock" : "thread CPU time");
   for (const ClipTally& c : tallies) print_tally(c, regions, sc.pairs(), diagonal);
   if (tallies.size() > 1) print_tally(all, regions, sc.pairs(), diagonal);
   const bool accuracy = all.items.recall() >= 0.95 && all.items.precision() >= 0.9;
@@ -327,7 +355,7 @@ int run_bench(const BenchCommand& cmd) {
 
   std::string csv =
       "character,clip,frame,t,items,tp,fp,fn,sphere_query_s,exact_query_s,exact_full_query_s,refit_s,sphere_path_s,"
-      "pose_s,skin_bvh_s,exact_path_s,path_ratio\n";
+      "pose_s,skin_bvh_s,exact_path_s,path_ratio,sphere_all_contacts_query_s\n";
   for (const std::string& file : cmd.files)
     if (int code = bench_file(cmd, file, refit_options, fit_options.value(), csv); code != 0) return code;
   std::string problem;
@@ -356,6 +384,7 @@ void add_bench_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   cmd->add_option("--repeat", c->repeat, "sphere queries per frame averaged for the time")->capture_default_str();
   cmd->add_option("--csv", c->csv, "per-frame CSV");
+  cmd->add_flag("--wall-clock", c->wall_clock, "time with the wall clock instead of this thread's CPU time");
   cmd->add_flag("--json", c->json, "one JSON summary object per line, per character and clip");
   add_fit_arguments(*cmd, c->fit);
   cmd->callback([c, &exit_code] { exit_code = run_bench(*c); });

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cfloat>
 #include <cmath>
+#include <cstring>
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
@@ -12,49 +13,6 @@
 
 namespace spherig {
 namespace {
-
-// Contact order: (a, kind, b).
-bool contact_less(const Contact& x, const Contact& y) {
-  if (x.a != y.a) return x.a < y.a;
-  if (x.kind != y.kind) return x.kind < y.kind;
-  return x.b < y.b;
-}
-
-// Keeps the smallest `capacity` contacts in contact order: appends until full, then keeps a
-// max-heap of the span and replaces its top when a smaller contact comes.
-class ContactSink {
- public:
-  explicit ContactSink(std::span<Contact> out) : out_(out) {}
-  void push(const Contact& c) {
-    ++found_;
-    if (size_ < out_.size()) {
-      out_[size_++] = c;
-      return;
-    }
-    if (out_.empty()) return;
-    if (!heap_) {
-      std::make_heap(out_.begin(), out_.end(), contact_less);
-      heap_ = true;
-    }
-    if (!contact_less(c, out_.front())) return;
-    std::pop_heap(out_.begin(), out_.end(), contact_less);
-    out_.back() = c;
-    std::push_heap(out_.begin(), out_.end(), contact_less);
-  }
-  // Sorts what was kept; returns how many.
-  uint32_t finish() {
-    if (heap_) std::sort_heap(out_.begin(), out_.end(), contact_less);
-    else std::sort(out_.begin(), out_.begin() + size_, contact_less);
-    return uint32_t(size_);
-  }
-  uint32_t found() const { return found_; }
-
- private:
-  std::span<Contact> out_;
-  size_t size_ = 0;
-  uint32_t found_ = 0;
-  bool heap_ = false;
-};
 
 bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
@@ -72,14 +30,42 @@ Status check_query(std::span<const Sphere> spheres, size_t expected, const Conta
                  std::to_string(expected)};
   if (!std::isfinite(q.margin) || q.margin < 0.0f)
     return Error{"query.margin: must be finite and >= 0, got " + std::to_string(q.margin)};
-  return check_spheres(spheres, "spheres");
+  return {};
 }
 
-// Box slack so that rounding in the box bounds never culls a pair the exact test
-// (d² <= (r_a + r_b + margin)²) accepts; the exact test decides.
-float slack(float c, float r, float margin) { return 1e-5f * (std::fabs(c) + r + margin); }
+// Four floats in one register (GCC/Clang vector extension; SSE on x86-64): a sphere is
+// (x, y, z, r), a box corner is (x, y, z, unused).
+using F4 = float __attribute__((vector_size(16)));
+using I4 = int32_t __attribute__((vector_size(16)));
+static_assert(sizeof(Sphere) == sizeof(F4));
+
+F4 load4(const float* p) {
+  F4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+void store4(float* p, F4 v) { std::memcpy(p, &v, sizeof v); }
+F4 min4(F4 a, F4 b) { return a < b ? a : b; }
+F4 max4(F4 a, F4 b) { return a > b ? a : b; }
+F4 abs4(F4 a) { return a < 0.0f ? -a : a; }
+bool all3(I4 m) { return (m[0] & m[1] & m[2]) != 0; }
+// Boxes [alo, ahi] and [blo, bhi] overlap (lanes x, y, z).
+bool overlap4(F4 alo, F4 ahi, F4 blo, F4 bhi) { return all3((alo <= bhi) & (blo <= ahi)); }
+
+// Relative box slack: wider than the rounding of c ± h (per lane, relative to |c| + h), so
+// that a box never culls a pair the exact test (d² <= (reach_a + reach_b)² in float) accepts;
+// the exact test decides.
+constexpr float kSlack = 1e-5f;
 
 }  // namespace
+
+// What a self query writes: contacts in kAll order (truncating) and how many it found.
+struct SphereCollider::Sink {
+  std::span<const Sphere> spheres;
+  std::span<Contact> contacts;
+  ContactMode mode;
+  uint32_t written = 0, found = 0;
+};
 
 Result<SphereCollider> SphereCollider::create(std::span<const uint32_t> sphere_regions,
                                               std::span<const uint32_t> sphere_joints, CollisionFilter filter,
@@ -101,6 +87,18 @@ Result<SphereCollider> SphereCollider::create(std::span<const uint32_t> sphere_r
   c.broad_phase_ = broad_phase;
   c.regions_.assign(sphere_regions.begin(), sphere_regions.end());
   c.joints_.assign(sphere_joints.begin(), sphere_joints.end());
+  c.offsets_.assign(n, 0.0f);
+  c.region_begin_.resize(regions);
+  c.region_end_.resize(regions);
+  uint32_t padded = 0;
+  for (uint32_t r = 0; r < regions; ++r) {
+    c.region_begin_[r] = padded;
+    c.region_end_[r] = padded + uint32_t(per_region[r]);
+    padded += (uint32_t(per_region[r]) + 3) & ~3u;
+  }
+  c.members_.assign(padded, kNoId);
+  std::vector<uint32_t> fill = c.region_begin_;
+  for (uint32_t i = 0; i < n; ++i) c.members_[fill[c.regions_[i]]++] = i;  // ascending ids per region
   c.pair_slot_.assign(size_t(regions) * regions, kNoId);
   uint64_t bound = 0;
   for (uint32_t a = 0; a < regions; ++a) {
@@ -109,116 +107,178 @@ Result<SphereCollider> SphereCollider::create(std::span<const uint32_t> sphere_r
       const uint32_t slot = uint32_t(c.pair_regions_.size());
       c.pair_slot_[size_t(a) * regions + b] = c.pair_slot_[size_t(b) * regions + a] = slot;
       c.pair_regions_.push_back({a, b});
+      c.slot_ranges_.push_back({c.region_begin_[a], c.region_end_[a], c.region_begin_[b],
+                                c.region_begin_[b] + ((c.region_end_[b] - c.region_begin_[b] + 3) & ~3u)});
       bound += per_region[a] * per_region[b];
     }
   }
   c.contact_bound_ = uint32_t(bound);  // <= n(n-1)/2 < 2^31 for n <= kMaxColliderSpheres
   c.filter_ = std::move(filter);
-  c.region_offsets_.assign(regions + 1, 0);
-  for (uint32_t r = 0; r < regions; ++r) c.region_offsets_[r + 1] = c.region_offsets_[r] + uint32_t(per_region[r]);
-  c.members_.resize(n);
-  std::vector<uint32_t> fill(c.region_offsets_.begin(), c.region_offsets_.end() - 1);
-  for (uint32_t i = 0; i < n; ++i) c.members_[fill[c.regions_[i]]++] = i;
-  c.box_items_.resize(n);
-  c.boxes_.resize(regions);
-  c.side_a_.resize(n);
-  c.side_b_.resize(n);
+  c.member_offset_.assign(padded, 0.0f);
+  // Padding never touches: inf - x = inf, and reach -inf makes every sum negative.
+  c.x_.assign(padded, INFINITY);
+  c.y_.assign(padded, INFINITY);
+  c.z_.assign(padded, INFINITY);
+  c.reach_.assign(padded, -INFINITY);
+  c.packed_.assign(4 * size_t(padded), 0.0f);
+  c.region_lo_.assign(4 * size_t(regions), 0.0f);
+  c.region_hi_.assign(4 * size_t(regions), 0.0f);
   c.pairs_.assign(c.pair_regions_.size(), PairState{0, 0.0f, 0, 0});
   c.touched_.reserve(c.pair_regions_.size());
   return c;
+}
+
+Status SphereCollider::set_offsets(std::span<const float> offsets) {
+  if (offsets.size() != regions_.size())
+    return Error{"offsets: " + std::to_string(offsets.size()) + " given for " + std::to_string(regions_.size()) +
+                 " spheres"};
+  for (size_t i = 0; i < offsets.size(); ++i)
+    if (!std::isfinite(offsets[i])) return Error{"offsets[" + std::to_string(i) + "]: must be finite"};
+  offsets_.assign(offsets.begin(), offsets.end());
+  for (size_t k = 0; k < members_.size(); ++k) member_offset_[k] = members_[k] == kNoId ? 0.0f : offsets_[members_[k]];
+  return {};
+}
+
+bool SphereCollider::sweep(uint32_t slot, bool cull, Sink& sink) {
+  const SlotRange& s = slot_ranges_[slot];
+  const uint32_t rb = pair_regions_[slot].b;
+  const F4 other_lo = load4(&region_lo_[4 * size_t(rb)]), other_hi = load4(&region_hi_[4 * size_t(rb)]);
+  const float* x = x_.data();
+  const float* y = y_.data();
+  const float* z = z_.data();
+  const float* reach = reach_.data();
+  for (uint32_t i = s.a0; i < s.a1; ++i) {
+    if (cull) {  // this sphere's box, widened like the region boxes
+      const F4 v = load4(&packed_[4 * size_t(i)]);
+      const F4 h = F4{} + std::max(v[3], 0.0f);
+      const F4 half = h + kSlack * (abs4(v) + h);
+      if (!overlap4(v - half, v + half, other_lo, other_hi)) continue;
+    }
+    // Exact test against the whole other side, four at a time (the side is padded): any hit?
+    const F4 xi = F4{} + x[i], yi = F4{} + y[i], zi = F4{} + z[i], ri = F4{} + reach[i];
+    I4 any = {};
+    for (uint32_t j = s.b0; j < s.b1; j += 4) {
+      const F4 dx = load4(x + j) - xi, dy = load4(y + j) - yi, dz = load4(z + j) - zi, sum = load4(reach + j) + ri;
+      any |= (dx * dx + dy * dy + dz * dz <= sum * sum) & (sum >= 0.0f);
+    }
+    if (!(any[0] | any[1] | any[2] | any[3])) continue;
+    for (uint32_t j = s.b0; j < s.b1; ++j) {
+      const float dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i], sum = reach[j] + reach[i];
+      if (!(dx * dx + dy * dy + dz * dz <= sum * sum && sum >= 0.0f)) continue;
+      const uint32_t a = std::min(members_[i], members_[j]), b = std::max(members_[i], members_[j]);
+      Contact c;
+      sphere_contact_geometry(sink.spheres[a].center, sink.spheres[a].radius, sink.spheres[b].center,
+                              sink.spheres[b].radius, c);
+      PairState& p = pairs_[slot];
+      if (p.count == 0) {
+        touched_.push_back(slot);
+        p = {0, c.depth, a, b};
+      } else if (c.depth > p.max_depth) {
+        p = {p.count, c.depth, a, b};
+      }
+      ++p.count;
+      if (sink.mode == ContactMode::kDeepestPerRegionPair) continue;
+      ++sink.found;
+      if (sink.written < sink.contacts.size()) {
+        c.a = a;
+        c.b = b;
+        c.region_a = regions_[a];
+        c.region_b = regions_[b];
+        c.joint_a = joints_[a];
+        c.joint_b = joints_[b];
+        sink.contacts[sink.written++] = c;
+      }
+      if (sink.mode == ContactMode::kAny) return false;
+    }
+  }
+  return true;
 }
 
 Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spheres, const ContactQuery& query,
                                                    std::span<Contact> contacts,
                                                    std::span<RegionPairContact> summary) {
   if (Status s = check_query(spheres, regions_.size(), query); !s) return Error{s.message()};
-  const uint32_t n = sphere_count();
   const uint32_t regions = filter_.region_count();
-  const float margin = query.margin;
-  ContactSink sink(contacts);
-  bool stop = false;
-  // Exact test: d² <= (r_i + r_j + margin)².
-  const auto touch = [margin](const glm::vec3& ci, float ri, const glm::vec3& cj, float rj) {
-    const glm::vec3 v = cj - ci;
-    const float reach = ri + rj + margin;
-    return glm::dot(v, v) <= reach * reach;
-  };
-  // Records a contact (ids in any order) whose regions have summary slot `slot`.
-  const auto record = [&](uint32_t i, uint32_t j, uint32_t slot) {
-    const uint32_t a = std::min(i, j), b = std::max(i, j);
-    Contact c;
-    sphere_contact_geometry(spheres[a].center, spheres[a].radius, spheres[b].center, spheres[b].radius, c);
-    PairState& p = pairs_[slot];
-    if (p.count == 0) {
-      touched_.push_back(slot);
-      p = {0, c.depth, a, b};
-    } else if (c.depth > p.max_depth || (c.depth == p.max_depth && (a < p.a || (a == p.a && b < p.b)))) {
-      p.max_depth = c.depth;
-      p.a = a;
-      p.b = b;
+  const float half_margin = 0.5f * query.margin;
+  // Gather by region into the arrays, validating without branches and boxing each region.
+  const Sphere* in = spheres.data();
+  const uint32_t* members = members_.data();
+  const float* member_offset = member_offset_.data();
+  float* __restrict x = x_.data();
+  float* __restrict y = y_.data();
+  float* __restrict z = z_.data();
+  float* __restrict reach = reach_.data();
+  float* __restrict packed = packed_.data();
+  I4 finite_all = ~I4{};
+  bool radii_ok = true;
+  const F4 big = F4{} + FLT_MAX;
+  for (uint32_t r = 0; r < regions; ++r) {
+    F4 lo = F4{} + FLT_MAX, hi = F4{} - FLT_MAX;
+    for (uint32_t k = region_begin_[r]; k < region_end_[r]; ++k) {
+      const Sphere& sphere = in[members[k]];
+      const F4 v = load4(&sphere.center.x);
+      finite_all &= abs4(v) <= big;
+      radii_ok &= sphere.radius >= 0.0f;
+      const float rk = sphere.radius + member_offset[k] + half_margin;
+      x[k] = sphere.center.x, y[k] = sphere.center.y, z[k] = sphere.center.z, reach[k] = rk;
+      store4(packed + 4 * size_t(k), F4{sphere.center.x, sphere.center.y, sphere.center.z, rk});
+      const F4 h = F4{} + std::max(rk, 0.0f);
+      lo = min4(lo, v - h);
+      hi = max4(hi, v + h);
     }
-    ++p.count;
-    if (query.mode == ContactMode::kDeepestPerRegionPair) return;
-    c.a = a;
-    c.b = b;
-    c.region_a = regions_[a];
-    c.region_b = regions_[b];
-    c.joint_a = joints_[a];
-    c.joint_b = joints_[b];
-    sink.push(c);
-    if (query.mode == ContactMode::kAny) stop = true;
-  };
+    const F4 slack = kSlack * max4(abs4(lo), abs4(hi));  // |c| + h per lane, over the region
+    store4(&region_lo_[4 * size_t(r)], lo - slack);
+    store4(&region_hi_[4 * size_t(r)], hi + slack);
+  }
+  if (!(finite_all[0] & finite_all[1] & finite_all[2] & finite_all[3]) || !radii_ok)
+    return Error{check_spheres(spheres, "spheres").message()};
 
-  const auto overlap = [](const glm::vec3& alo, const glm::vec3& ahi, const glm::vec3& blo, const glm::vec3& bhi) {
-    return alo.x <= bhi.x && blo.x <= ahi.x && alo.y <= bhi.y && blo.y <= ahi.y && alo.z <= bhi.z && blo.z <= ahi.z;
-  };
-  if (broad_phase_ == BroadPhase::kRegionBoxes) {
-    for (uint32_t r = 0; r < regions; ++r) {
-      Box& box = boxes_[r];
-      box = {glm::vec3(FLT_MAX), glm::vec3(-FLT_MAX)};
-      for (uint32_t k = region_offsets_[r]; k < region_offsets_[r + 1]; ++k) {
-        const uint32_t id = members_[k];
-        const Sphere& s = spheres[id];
-        const float h = s.radius + 0.5f * margin +
-                        slack(std::max({std::fabs(s.center.x), std::fabs(s.center.y), std::fabs(s.center.z)}), s.radius, margin);
-        BoxItem& item = box_items_[k];
-        item = {s.center - h, s.center + h, s.center, s.radius, id};
-        box.lo = glm::min(box.lo, item.lo);
-        box.hi = glm::max(box.hi, item.hi);
-      }
-    }
-    for (uint32_t slot = 0; slot < pair_regions_.size() && !stop; ++slot) {
-      const uint32_t ra = pair_regions_[slot].a, rb = pair_regions_[slot].b;
-      const Box &ba = boxes_[ra], &bb = boxes_[rb];
-      if (!overlap(ba.lo, ba.hi, bb.lo, bb.hi)) continue;
-      // Only spheres reaching into the other region's box can touch one of its spheres.
-      uint32_t na = 0, nb = 0;
-      for (uint32_t k = region_offsets_[ra]; k < region_offsets_[ra + 1]; ++k)
-        if (overlap(box_items_[k].lo, box_items_[k].hi, bb.lo, bb.hi)) side_a_[na++] = k;
-      if (na == 0) continue;
-      for (uint32_t k = region_offsets_[rb]; k < region_offsets_[rb + 1]; ++k)
-        if (overlap(box_items_[k].lo, box_items_[k].hi, ba.lo, ba.hi)) side_b_[nb++] = k;
-      for (uint32_t i = 0; i < na && !stop; ++i) {
-        const BoxItem& p = box_items_[side_a_[i]];
-        for (uint32_t j = 0; j < nb && !stop; ++j) {
-          const BoxItem& q = box_items_[side_b_[j]];
-          if (touch(p.center, p.radius, q.center, q.radius)) record(p.id, q.id, slot);
+  Sink sink{spheres, contacts, query.mode};
+  if (broad_phase_ == BroadPhase::kAllPairs) {
+    // Reference: every pair of every allowed region pair, straight from the spheres.
+    const auto stopped = [&sink] { return sink.mode == ContactMode::kAny && sink.found > 0; };
+    for (uint32_t slot = 0; slot < pair_regions_.size() && !stopped(); ++slot) {
+      const SlotRange& s = slot_ranges_[slot];
+      for (uint32_t i = s.a0; i < s.a1 && !stopped(); ++i)
+        for (uint32_t j = s.b0; j < s.b1 && !stopped(); ++j) {
+          if (members_[j] == kNoId) continue;
+          const uint32_t a = std::min(members_[i], members_[j]), b = std::max(members_[i], members_[j]);
+          const glm::vec3 v = spheres[b].center - spheres[a].center;
+          // The sweep's sum: each side's r + o + margin / 2, added (commutative: bit-equal).
+          const float sum = (spheres[a].radius + offsets_[a] + half_margin) + (spheres[b].radius + offsets_[b] + half_margin);
+          if (sum < 0.0f || glm::dot(v, v) > sum * sum) continue;
+          Contact c;
+          sphere_contact_geometry(spheres[a].center, spheres[a].radius, spheres[b].center, spheres[b].radius, c);
+          PairState& p = pairs_[slot];
+          if (p.count == 0) {
+            touched_.push_back(slot);
+            p = {0, c.depth, a, b};
+          } else if (c.depth > p.max_depth) {
+            p = {p.count, c.depth, a, b};
+          }
+          ++p.count;
+          if (sink.mode == ContactMode::kDeepestPerRegionPair) continue;
+          ++sink.found;
+          if (sink.written < contacts.size()) {
+            c.a = a, c.b = b, c.region_a = regions_[a], c.region_b = regions_[b];
+            c.joint_a = joints_[a], c.joint_b = joints_[b];
+            contacts[sink.written++] = c;
+          }
         }
-      }
     }
-  } else if (broad_phase_ == BroadPhase::kAllPairs) {
-    for (uint32_t i = 0; i < n && !stop; ++i) {
-      const uint32_t* row = &pair_slot_[size_t(regions_[i]) * regions];
-      for (uint32_t j = i + 1; j < n && !stop; ++j)
-        if (const uint32_t slot = row[regions_[j]];
-            slot != kNoId && touch(spheres[i].center, spheres[i].radius, spheres[j].center, spheres[j].radius))
-          record(i, j, slot);
+  } else {
+    const bool cull = broad_phase_ == BroadPhase::kRegionBoxes;
+    for (uint32_t slot = 0; slot < pair_regions_.size(); ++slot) {
+      const size_t ra = 4 * size_t(pair_regions_[slot].a), rb = 4 * size_t(pair_regions_[slot].b);
+      if (cull && !overlap4(load4(&region_lo_[ra]), load4(&region_hi_[ra]), load4(&region_lo_[rb]),
+                            load4(&region_hi_[rb])))
+        continue;
+      if (!sweep(slot, cull, sink)) break;
     }
   }
 
+  // touched_ is in slot order = (region_a, region_b) order.
   ContactCounts counts;
-  std::sort(touched_.begin(), touched_.end());  // slots are in (region_a, region_b) order
-  counts.region_pairs_found = query.mode == ContactMode::kAny ? 0 : uint32_t(touched_.size());
   if (query.mode == ContactMode::kDeepestPerRegionPair) {
     counts.contacts_found = uint32_t(touched_.size());
     for (uint32_t slot : touched_) {
@@ -235,9 +295,10 @@ Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spher
       c.joint_b = joints_[p.b];
     }
   } else {
-    counts.contacts = sink.finish();
-    counts.contacts_found = sink.found();
+    counts.contacts = sink.written;
+    counts.contacts_found = sink.found;
   }
+  counts.region_pairs_found = query.mode == ContactMode::kAny ? 0 : uint32_t(touched_.size());
   for (uint32_t slot : touched_) {
     PairState& p = pairs_[slot];
     if (query.mode != ContactMode::kAny && counts.region_pairs < summary.size())
@@ -255,6 +316,7 @@ Result<ContactCounts> SphereCollider::collide_world(std::span<const Sphere> sphe
   if (Status s = check_query(spheres, regions_.size(), query); !s) return Error{s.message()};
   if (query.mode == ContactMode::kDeepestPerRegionPair)
     return Error{"query.mode: kDeepestPerRegionPair is for self queries only"};
+  if (Status s = check_spheres(spheres, "spheres"); !s) return Error{s.message()};
   if (Status s = check_spheres(world_spheres, "world_spheres"); !s) return Error{s.message()};
   for (size_t i = 0; i < world_capsules.size(); ++i) {
     const Capsule& c = world_capsules[i];
@@ -270,7 +332,7 @@ Result<ContactCounts> SphereCollider::collide_world(std::span<const Sphere> sphe
     hi = glm::max(hi, s.center + s.radius);
   }
   const glm::vec3 extent = glm::max(glm::abs(lo), glm::abs(hi));
-  const float pad = margin + slack(std::max({extent.x, extent.y, extent.z}), 0.0f, margin);
+  const float pad = margin + kSlack * (std::max({extent.x, extent.y, extent.z}) + margin);
   lo -= pad;
   hi += pad;
   const auto culled = [&](const glm::vec3& blo, const glm::vec3& bhi) {

@@ -82,8 +82,10 @@ Result<SelfCollision> SelfCollision::create(const Character& character, const Re
   return out;
 }
 
-Status SelfCollision::query_spheres(std::span<const Sphere> spheres) {
+Status SelfCollision::query_spheres(std::span<const Sphere> spheres, ContactMode mode) {
+  if (mode == ContactMode::kAny) return Error{"self collision: query_spheres needs kAll or kDeepestPerRegionPair"};
   ContactQuery query;
+  query.mode = mode;
   query.margin = margin_;
   auto counts = collider_.collide_self(spheres, query, contacts_, summary_);
   if (!counts) return Error{counts.error().message};

@@ -1,7 +1,7 @@
-// Self-collision query speed: region boxes vs all pairs on the same animated frames, for 50,
+// Self-collision query speed: region boxes vs the allowed pairs brute force vs all pairs on the same animated frames, for 50,
 // 100, 200 and 1000 spheres laid along the 14 limb segments of a humanoid (tests/lib/
 // test_collision.h), humanoid filter with the default hop rule. Prints µs per query per mode,
-// the allpairs/boxes ratio, and a hash of the contacts (equal across modes).
+// the allowed/boxes and allpairs/boxes ratios, and a hash of the contacts (equal across modes).
 #include <benchmark/benchmark.h>
 
 #include <bit>
@@ -76,6 +76,7 @@ void sizes(benchmark::internal::Benchmark* b) {
 }
 
 BENCHMARK_CAPTURE(BM_Self, boxes, BroadPhase::kRegionBoxes)->Apply(sizes);
+BENCHMARK_CAPTURE(BM_Self, allowed, BroadPhase::kAllowedPairs)->Apply(sizes);
 BENCHMARK_CAPTURE(BM_Self, allpairs, BroadPhase::kAllPairs)->Apply(sizes);
 
 // Remembers µs per query per benchmark so main can print the ratios.
@@ -100,11 +101,11 @@ int main(int argc, char** argv) {
       if (const auto it = reporter.us.find(n); it != reporter.us.end()) return it->second;
     return 0.0;
   };
-  std::printf("\nspheres  boxes µs  allpairs µs  allpairs/boxes\n");
+  std::printf("\nspheres  boxes µs  allowed µs  allpairs µs  allowed/boxes  allpairs/boxes\n");
   for (uint32_t n : spherig::kSizes) {
     const std::string k = std::to_string(n);
-    const double b = get("BM_Self/boxes/" + k), a = get("BM_Self/allpairs/" + k);
-    if (b > 0 && a > 0) std::printf("%7u  %8.2f  %11.2f  %14.1f\n", n, b, a, a / b);
+    const double b = get("BM_Self/boxes/" + k), p = get("BM_Self/allowed/" + k), a = get("BM_Self/allpairs/" + k);
+    if (b > 0 && a > 0 && p > 0) std::printf("%7u  %8.2f  %10.2f  %11.2f  %13.1f  %14.1f\n", n, b, p, a, p / b, a / b);
   }
   benchmark::Shutdown();
   return 0;

@@ -21,7 +21,7 @@ TEST(SphereColliderAllocations, TheCounterSeesAllocations) {
 TEST(SphereColliderAllocations, SteadyStateQueriesAllocateNothing) {
   test::SphereLayout l = test::body_layout(300, 1);
   const CollisionFilter filter = CollisionFilter::create(test::kHumanoidParents).value();
-  for (BroadPhase bp : {BroadPhase::kRegionBoxes, BroadPhase::kAllPairs}) {
+  for (BroadPhase bp : {BroadPhase::kRegionBoxes, BroadPhase::kAllowedPairs, BroadPhase::kAllPairs}) {
     SphereCollider c = SphereCollider::create(l.regions, l.joints, filter, bp).value();
     std::vector<Contact> contacts(c.contact_bound()), few(3);
     std::vector<RegionPairContact> summary(c.region_pair_bound());

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <map>
 #include <tuple>
@@ -95,6 +96,14 @@ SphereLayout random_layout(uint32_t n, Spread spread, uint64_t seed) {
   return l;
 }
 
+// Contacts sorted by (a, b), for comparison with brute_force.
+std::vector<std::pair<uint32_t, uint32_t>> sorted_pairs(const std::vector<Contact>& contacts) {
+  std::vector<std::pair<uint32_t, uint32_t>> out;
+  for (const Contact& c : contacts) out.push_back({c.a, c.b});
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 TEST(SphereCollider, BroadPhaseFindsExactlyTheBruteForcePairs) {
   const CollisionFilter f = humanoid_filter();
   for (uint32_t n : {0u, 1u, 2u, 50u, 500u})
@@ -103,22 +112,40 @@ TEST(SphereCollider, BroadPhaseFindsExactlyTheBruteForcePairs) {
       for (float margin : {0.0f, 0.01f}) {
         const SphereLayout l = random_layout(n, spread, 100 * n + uint64_t(spread));
         SphereCollider boxes = make_collider(l, BroadPhase::kRegionBoxes), all = make_collider(l, BroadPhase::kAllPairs);
+        SphereCollider allowed = make_collider(l, BroadPhase::kAllowedPairs);
         const Query s = run(boxes, l.spheres, {.margin = margin}), a = run(all, l.spheres, {.margin = margin});
+        const Query p = run(allowed, l.spheres, {.margin = margin});
         const auto expected = brute_force(l, f, margin);
         const std::string what = "n " + std::to_string(n) + " spread " + std::to_string(int(spread)) + " margin " +
                                  std::to_string(margin);
         ASSERT_EQ(s.contacts.size(), expected.size()) << what;
         ASSERT_EQ(a.contacts.size(), expected.size()) << what;
+        ASSERT_EQ(p.contacts.size(), expected.size()) << what;
         ASSERT_EQ(s.counts.contacts_found, expected.size()) << what;
         ASSERT_FALSE(s.counts.truncated()) << what;
-        for (size_t i = 0; i < expected.size(); ++i) {  // all sorted by (a, b)
-          ASSERT_EQ(std::make_pair(s.contacts[i].a, s.contacts[i].b), expected[i]) << what;
+        ASSERT_EQ(sorted_pairs(s.contacts), expected) << what;
+        for (size_t i = 0; i < expected.size(); ++i) {  // same order and bits in every broad phase
           ASSERT_TRUE(same_bits(s.contacts[i], a.contacts[i])) << what;
+          ASSERT_TRUE(same_bits(p.contacts[i], a.contacts[i])) << what;
         }
         if (spread == Spread::kCoincident && n == 500) {
           EXPECT_EQ(expected.size(), boxes.contact_bound());  // every allowed pair
         }
       }
+}
+
+TEST(SphereCollider, ContactsComeInSummaryOrderThenByIdOnEachSide) {
+  const SphereLayout l = random_layout(400, Spread::kClustered, 12);
+  SphereCollider c = make_collider(l);
+  const Query q = run(c, l.spheres);
+  ASSERT_GT(q.contacts.size(), 50u);
+  // (lower region, higher region, id in the lower region, id in the higher region).
+  const auto key = [](const Contact& x) {
+    const bool a_low = x.region_a < x.region_b;
+    return std::make_tuple(std::min(x.region_a, x.region_b), std::max(x.region_a, x.region_b), a_low ? x.a : x.b,
+                           a_low ? x.b : x.a);
+  };
+  for (size_t i = 1; i < q.contacts.size(); ++i) EXPECT_LT(key(q.contacts[i - 1]), key(q.contacts[i])) << i;
 }
 
 TEST(SphereCollider, ContactFieldsFollowTheLayout) {
@@ -430,6 +457,38 @@ TEST(SphereColliderWorld, MatchesBruteForceInOrder) {
   EXPECT_FALSE(c.collide_world(l.spheres, ws, wc, {.mode = ContactMode::kDeepestPerRegionPair}, any).ok());
   wc[3].radius = -1.0f;
   EXPECT_FALSE(c.collide_world(l.spheres, ws, wc, {}, any).ok());
+}
+
+TEST(SphereCollider, OffsetsActAsRadiusChangesInTheContactRule) {
+  for (uint64_t seed : {1u, 2u, 3u}) {
+    const SphereLayout l = random_layout(300, Spread::kBody, 20 + seed);
+    Random rng(seed);
+    std::vector<float> offsets;
+    SphereLayout grown = l;  // plain spheres of radius r + o (> 0 here) follow the same rule
+    for (size_t i = 0; i < l.spheres.size(); ++i) {
+      offsets.push_back(float(rng.uniform() - 0.6) * 0.4f * l.spheres[i].radius);  // -24 % .. +16 % of r
+      grown.spheres[i].radius += offsets.back();
+    }
+    for (BroadPhase bp : {BroadPhase::kRegionBoxes, BroadPhase::kAllowedPairs, BroadPhase::kAllPairs}) {
+      SphereCollider c = make_collider(l, bp);
+      ASSERT_TRUE(c.set_offsets(offsets).ok());
+      const Query q = run(c, l.spheres);
+      EXPECT_EQ(sorted_pairs(q.contacts), brute_force(grown, humanoid_filter(), 0.0f)) << int(bp);
+      for (const Contact& x : q.contacts) {  // depth stays geometric
+        const float d = glm::distance(l.spheres[x.a].center, l.spheres[x.b].center);
+        EXPECT_NEAR(x.depth, l.spheres[x.a].radius + l.spheres[x.b].radius - d, 1e-5f);
+        EXPECT_GE(x.depth, -(offsets[x.a] + offsets[x.b]) - 1e-5f);
+      }
+    }
+  }
+  // Offsets that cancel both radii: no contact even for coincident centres.
+  SphereLayout l = two({{0, 0, 0}, 0.1f}, {{0, 0, 0}, 0.1f});
+  SphereCollider c = make_collider(l);
+  EXPECT_EQ(run(c, l.spheres).contacts.size(), 1u);
+  ASSERT_TRUE(c.set_offsets(std::vector<float>{-0.1f, -0.15f}).ok());
+  EXPECT_TRUE(run(c, l.spheres).contacts.empty());
+  EXPECT_FALSE(c.set_offsets(std::vector<float>{0.0f}).ok());
+  EXPECT_FALSE(c.set_offsets(std::vector<float>{0.0f, NAN}).ok());
 }
 
 }  // namespace

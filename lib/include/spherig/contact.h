@@ -51,7 +51,7 @@ struct RegionPairContact {
   uint32_t region_b = 0;
   uint32_t count = 0;      // contacts between the two regions
   float max_depth = 0.0f;  // largest depth among them
-  uint32_t deepest_a = 0;  // sphere ids (a < b) of the deepest contact; ties: smallest (a, b)
+  uint32_t deepest_a = 0;  // sphere ids (a < b) of the deepest contact; ties: first in kAll order
   uint32_t deepest_b = 0;
 };
 

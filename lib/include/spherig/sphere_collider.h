@@ -4,9 +4,11 @@
 // caller-owned spans and allocates nothing.
 // Broad phase: a two-level box hierarchy refitted per frame (van den Bergen, "Efficient
 // collision detection of complex deformable models using AABB trees", JGT 1997), whose top
-// level is the regions, the unit the filter works on. Sort and sweep on the axis of largest
-// centre variance (I-COLLIDE, Cohen et al., I3D 1995) was measured 11x slower at 200 spheres
-// and 36x at 1000 in collision_benchmark before it was removed: on any axis a body
+// level is the regions, the unit the filter works on; below it the allowed region pairs are
+// compiled once into contiguous blocks (spheres stored by region, structure of arrays) that the
+// narrow phase sweeps with branch-free, vectorisable loops. Sort and sweep on the axis of
+// largest centre variance (I-COLLIDE, Cohen et al., I3D 1995) was measured 11x slower at 200
+// spheres and 36x at 1000 in collision_benchmark before it was removed: on any axis a body
 // projects most regions onto one interval (T-pose: torso, head, legs on x; both arms on y).
 #pragma once
 
@@ -22,17 +24,21 @@
 namespace spherig {
 
 // Candidate pair generation for self queries. kRegionBoxes: per-frame box of each region; for
-// each tested region pair whose boxes overlap, the spheres of each side that overlap the other
-// side's box are tested pairwise. kAllPairs tests every pair: the reference.
-enum class BroadPhase : uint8_t { kRegionBoxes, kAllPairs };
+// each tested region pair whose boxes overlap, each sphere of one side that overlaps the other
+// side's box is swept against all of the other side. kAllowedPairs: the same sweep over every
+// allowed region pair, no boxes (the filter's pair list compiled once, tested brute force).
+// kAllPairs tests every sphere pair through the filter: the reference. Same results.
+enum class BroadPhase : uint8_t { kRegionBoxes, kAllowedPairs, kAllPairs };
 
 // What a query writes to its contact span.
 enum class ContactMode : uint8_t {
-  kAll,                   // every contact, ordered by (a, kind, b)
+  kAll,                   // every contact; self: in summary order (region pair), then by the id
+                          // of the sphere in the pair's lower region, then in the higher one;
+                          // world: (a, kind, b)
   kAny,                   // stops at the first contact found (which one: deterministic,
                           // unspecified); writes it if there is room; no summary
-  kDeepestPerRegionPair,  // self only: one contact per region pair, the deepest (ties: smallest
-                          // (a, b)), in (region_a, region_b) order of the pair, not of the contact
+  kDeepestPerRegionPair,  // self only: one contact per region pair, the deepest (ties: the first
+                          // in kAll order), in (region_a, region_b) order of the pair
 };
 
 struct ContactQuery {
@@ -72,9 +78,18 @@ class SphereCollider {
   // Most region pairs a self query can report: allowed pairs with spheres on both sides.
   uint32_t region_pair_bound() const { return uint32_t(pair_regions_.size()); }
 
+  // Per-sphere contact offsets (model units, finite, any sign; all 0 after create): self
+  // spheres a, b are in contact iff |c_b - c_a| <= r_a + r_b + o_a + o_b + margin, i.e. a sphere
+  // acts as if its radius were r + o (e.g. o < 0 for a sphere that pokes out of the surface it
+  // stands for). Contact.depth stays the geometric r_a + r_b - |c_b - c_a|. World queries ignore
+  // offsets. Errors: wrong count, a non-finite offset.
+  Status set_offsets(std::span<const float> offsets);
+  std::span<const float> offsets() const { return offsets_; }
+
   // Self contacts of this frame's spheres (sphere_count() entries, same order as at create).
-  // Writes contacts (size contact_bound() for all of them; a shorter span keeps the smallest
-  // (a, b)) and the per-region-pair summary (size region_pair_bound(); a shorter span keeps the
+  // Contact rule: the offsets above (contact iff depth >= -(margin + o_a + o_b)).
+  // Writes contacts (size contact_bound() for all of them; a shorter span keeps the first in
+  // kAll order) and the per-region-pair summary (size region_pair_bound(); a shorter span keeps the
   // first pairs) in (region_a, region_b) order; the summary always counts every contact.
   // Fails on a wrong sphere count, a non-finite centre, a negative or non-finite radius, or a
   // negative or non-finite margin.
@@ -95,33 +110,38 @@ class SphereCollider {
   }
 
  private:
-  struct BoxItem {  // one sphere in region order, with its box widened by margin / 2 and slack
-    glm::vec3 lo, hi, center;
-    float radius;
-    uint32_t id;
-  };
-  struct Box {
-    glm::vec3 lo, hi;
-  };
   struct PairState {
     uint32_t count;
     float max_depth;
     uint32_t a, b;
   };
+  struct SlotRange {  // a summary slot's two regions as padded member ranges [a0, a1) × [b0, b1)
+    uint32_t a0, a1, b0, b1;
+  };
+  struct Sink;  // what a self query writes (sphere_collider.cpp)
+  // Tests every sphere of slot's lower region (with kRegionBoxes: those whose box meets the
+  // other region's box) against every sphere of the higher one; false when a kAny query stops.
+  bool sweep(uint32_t slot, bool cull, Sink& sink);
 
   CollisionFilter filter_;
   BroadPhase broad_phase_ = BroadPhase::kRegionBoxes;
   std::vector<uint32_t> regions_, joints_;
+  std::vector<float> offsets_;
   std::vector<uint32_t> pair_slot_;     // region × region -> summary slot, kNoId if not tested
   std::vector<RegionPair> pair_regions_;  // per slot, in (a, b) order
+  std::vector<SlotRange> slot_ranges_;    // per slot
   uint32_t contact_bound_ = 0;
-  // Per-query scratch, sized at create.
-  std::vector<uint32_t> members_, region_offsets_;  // sphere ids by region (CSR)
-  std::vector<BoxItem> box_items_;                   // per frame, in members_ order
-  std::vector<Box> boxes_;                           // per region, per frame
-  std::vector<uint32_t> side_a_, side_b_;            // box_items_ indices of a region pair's candidates
+  // Members: the spheres by region in ascending id, each region padded to a multiple of 4 with
+  // members that never touch (id kNoId, centre +inf, reach -inf).
+  std::vector<uint32_t> members_, region_begin_, region_end_;  // region_end_: real members
+  std::vector<float> member_offset_;                            // offsets_ in members_ order
+  // Per-query scratch, sized at create, in members_ order: centre and reach (r + offset +
+  // margin / 2) as structure of arrays and as 4-float rows (x, y, z, reach); each region's box
+  // (4-float rows lo, hi: centre ± reach with rounding slack).
+  std::vector<float> x_, y_, z_, reach_, packed_;
+  std::vector<float> region_lo_, region_hi_;
   std::vector<PairState> pairs_;
-  std::vector<uint32_t> touched_;  // slots with contacts this query
+  std::vector<uint32_t> touched_;  // slots with contacts this query, in slot order
 };
 
 }  // namespace spherig

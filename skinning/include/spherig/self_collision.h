@@ -74,8 +74,10 @@ class SelfCollision {
   float margin() const { return margin_; }        // sphere margin in model units
 
   // Sphere contacts of this frame's spheres (sphere_count entries, create's order). Fills
-  // contacts(), summary() and sphere_contact(). Errors: those of SphereCollider::collide_self.
-  Status query_spheres(std::span<const Sphere> spheres);
+  // contacts() (kDeepestPerRegionPair: the deepest contact of each touching pair, all a region
+  // pair item needs; kAll: every sphere contact), summary() and sphere_contact(). Errors: kAny,
+  // those of SphereCollider::collide_self.
+  Status query_spheres(std::span<const Sphere> spheres, ContactMode mode = ContactMode::kDeepestPerRegionPair);
   // Full-mesh LBS with `skinning` (one matrix per character slot) and the BVH refit of every
   // region. Errors: a wrong matrix count, a non-finite skinned position.
   Status pose_mesh(std::span<const glm::mat4> skinning);
