@@ -41,6 +41,7 @@ struct BenchCommand {
   uint32_t hops = kDefaultFilterHops;
   std::vector<std::string> include, exclude;
   double margin = 0.0;
+  std::string offsets = "p90";
   uint32_t repeat = 100;
   std::string csv;
   bool json = false;
@@ -231,6 +232,13 @@ int bench_file(const BenchCommand& cmd, const std::string& file, const Character
   if (!refit_made) return fail(file + ": " + refit_made.error().message);
   CharacterRefit& refit = refit_made.value();
   Pose pose = make_pose(character);
+  // Per-sphere contact offsets from the rest pose (self_collision.h SurfaceOffset).
+  if (Status s = refit.update(nullptr, 0.0f); !s) return fail(file + ": rest pose: " + s.message());
+  SurfaceOffset method = SurfaceOffset::kNone;
+  if (cmd.offsets == "mean") method = SurfaceOffset::kMean;
+  else if (cmd.offsets == "p90") method = SurfaceOffset::kP90;
+  else if (cmd.offsets == "max") method = SurfaceOffset::kMax;
+  if (auto o = sc.calibrate(refit.spheres(), method); !o) return fail(file + ": " + o.error().message);
 
   // Thread CPU time by default: on a loaded machine wall time also counts the time the process
   // waits for a core, which lands on whichever side is running. Everything timed runs on this
@@ -344,6 +352,8 @@ int run_bench(const BenchCommand& cmd) {
     return fail("--fps " + std::to_string(cmd.fps) + ": must be in (0, 10000]");
   if (cmd.repeat == 0) return fail("--repeat: must be >= 1");
   if (!(cmd.margin >= 0.0) || !std::isfinite(cmd.margin)) return fail("--margin: must be finite and >= 0");
+  if (cmd.offsets != "none" && cmd.offsets != "mean" && cmd.offsets != "p90" && cmd.offsets != "max")
+    return fail("--offsets " + cmd.offsets + ": expected none, mean, p90 or max");
   if (!cmd.spheres.empty() && cmd.files.size() != 1) return fail("--spheres: give exactly one FILE with it");
   CharacterRefitOptions refit_options;
   if (cmd.refit == "closed") refit_options.mode = RefitMode::kClosed;
@@ -381,6 +391,9 @@ void add_bench_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--include", c->include, "filter: region pairs a:b tested even within --hops");
   cmd->add_option("--exclude", c->exclude, "filter: region pairs a:b never tested");
   cmd->add_option("--margin", c->margin, "sphere contact also for gaps <= margin (fraction of D)")
+      ->capture_default_str();
+  cmd->add_option("--offsets", c->offsets,
+                  "per-sphere contact offsets from the rest fit (self_collision.h): none (plain overlap), mean, p90 or max")
       ->capture_default_str();
   cmd->add_option("--repeat", c->repeat, "sphere queries per frame averaged for the time")->capture_default_str();
   cmd->add_option("--csv", c->csv, "per-frame CSV");

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "spherig/mesh_query.h"
 #include "spherig/metrics.h"
 #include "spherig/pose_sampler.h"
 #include "spherig/skinning.h"
@@ -77,9 +78,71 @@ Result<SelfCollision> SelfCollision::create(const Character& character, const Re
   auto exact = ExactContactQuery::create(character.bind_mesh, triangle_region, out.threshold_);
   if (!exact) return Error{"self collision: exact: " + exact.error().message};
   out.exact_query_.emplace(std::move(exact).value());
+  out.rest_positions_ = rest_mesh.positions;
   out.positions_ = std::move(rest_mesh.positions);
   if (Status s = out.exact_query_->update(out.positions_); !s) return Error{"self collision: rest pose: " + s.message()};
   return out;
+}
+
+Result<std::vector<float>> SelfCollision::calibrate(std::span<const Sphere> rest_spheres, SurfaceOffset method) {
+  const size_t n = rest_spheres.size();
+  if (n != collider_.sphere_count())
+    return Error{"self collision: calibrate: " + std::to_string(n) + " spheres for " +
+                 std::to_string(collider_.sphere_count())};
+  for (size_t i = 0; i < n; ++i) {
+    const Sphere& s = rest_spheres[i];
+    if (!std::isfinite(s.center.x) || !std::isfinite(s.center.y) || !std::isfinite(s.center.z) ||
+        !std::isfinite(s.radius) || s.radius < 0.0f)
+      return Error{"self collision: calibrate: sphere " + std::to_string(i) + ": not finite or negative radius"};
+  }
+  std::vector<float> offsets(n, 0.0f);
+  if (method != SurfaceOffset::kNone) {
+    TriangleMesh rest{character_->bind_mesh};
+    rest.positions = rest_positions_;
+    auto mq = MeshQuery::build(rest);
+    if (!mq) return Error{"self collision: calibrate: " + mq.error().message};
+    std::vector<glm::vec3> unit(256), probes;
+    fibonacci_points(unit);
+    std::vector<float> distance, signed_offset;
+    std::vector<uint8_t> inside;
+    for (size_t i = 0; i < n; ++i) {
+      const Sphere& s = rest_spheres[i];
+      probes.clear();
+      for (const glm::vec3& u : unit) {
+        const glm::vec3 p = s.center + s.radius * u;
+        bool covered = false;  // inside another sphere: not on the union's boundary
+        for (size_t j = 0; j < n && !covered; ++j)
+          covered = j != i && glm::distance(p, rest_spheres[j].center) < rest_spheres[j].radius;
+        if (!covered) probes.push_back(p);
+      }
+      if (probes.empty()) {
+        offsets[i] = 0.5f * threshold_;
+        continue;
+      }
+      distance.resize(probes.size());
+      inside.resize(probes.size());
+      mq.value().distances(probes, distance);
+      mq.value().inside(probes, inside);
+      signed_offset.resize(probes.size());
+      for (size_t k = 0; k < probes.size(); ++k) signed_offset[k] = inside[k] ? -distance[k] : distance[k];
+      std::sort(signed_offset.begin(), signed_offset.end());
+      float e = 0.0f;
+      switch (method) {
+        case SurfaceOffset::kMean: {
+          double sum = 0.0;
+          for (float v : signed_offset) sum += v;
+          e = float(sum / double(signed_offset.size()));
+          break;
+        }
+        case SurfaceOffset::kP90: e = signed_offset[(signed_offset.size() - 1) * 9 / 10]; break;
+        case SurfaceOffset::kMax: e = signed_offset.back(); break;
+        case SurfaceOffset::kNone: break;
+      }
+      offsets[i] = 0.5f * threshold_ - e;
+    }
+  }
+  if (Status st = collider_.set_offsets(offsets); !st) return Error{"self collision: calibrate: " + st.message()};
+  return offsets;
 }
 
 Status SelfCollision::query_spheres(std::span<const Sphere> spheres, ContactMode mode) {

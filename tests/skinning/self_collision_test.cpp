@@ -5,6 +5,7 @@
 // nothing, and bad input is refused with a message.
 #include "spherig/self_collision.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <string>
@@ -164,6 +165,63 @@ TEST(SelfCollision, EveryClapFrameWhereTheHandsTouchIsAHandHandSphereContact) {
                                             << sc.exact()[hands].min_distance << ") but not as spheres";
   }
   EXPECT_GE(exact_frames, 2u);  // two claps
+}
+
+// The rest-pose spheres in model space, as the bench calibrates them.
+std::vector<Sphere> rest_spheres(const Fitted& f, float diagonal) {
+  CharacterRefit refit = make_refit(f, diagonal);
+  EXPECT_TRUE(refit.update(nullptr, 0.0f).ok());
+  return {refit.spheres().begin(), refit.spheres().end()};
+}
+
+TEST(SelfCollision, CalibratedOffsetsShrinkSpheresByTheirOverhang) {
+  const Fitted& f = humanoid();
+  SelfCollision sc = make_collision(f);
+  std::vector<Sphere> rest = rest_spheres(f, sc.diagonal());
+  const float half_tau = 0.5f * sc.threshold();
+  const std::vector<float> none = sc.calibrate(rest, SurfaceOffset::kNone).value();
+  EXPECT_TRUE(std::all_of(none.begin(), none.end(), [](float o) { return o == 0.0f; }));
+  const std::vector<float> p90 = sc.calibrate(rest, SurfaceOffset::kP90).value();
+  const std::vector<float> max = sc.calibrate(rest, SurfaceOffset::kMax).value();
+  const std::vector<float> mean = sc.calibrate(rest, SurfaceOffset::kMean).value();
+  ASSERT_EQ(p90.size(), rest.size());
+  uint32_t shrunk = 0;
+  for (size_t i = 0; i < rest.size(); ++i) {
+    EXPECT_LE(max[i], p90[i]) << i;  // the max overhang is at least the 90th percentile
+    EXPECT_LE(p90[i], mean[i] + 1e-7f) << i;
+    shrunk += p90[i] < half_tau;
+  }
+  EXPECT_GT(shrunk, rest.size() / 4);  // the fit lets spheres poke out (1.5 % D allowed)
+  EXPECT_TRUE(std::equal(mean.begin(), mean.end(), sc.offsets().begin()));  // the last one is in use
+  // A sphere moved 10 D away from the body: every probe is outside, about 10 D from the mesh.
+  const float d = sc.diagonal();
+  rest[0].center += glm::vec3(10.0f * d, 0.0f, 0.0f);
+  const float far = sc.calibrate(rest, SurfaceOffset::kMean).value()[0];
+  EXPECT_LT(far, half_tau - 8.0f * d);
+  EXPECT_GT(far, half_tau - 12.0f * d);
+  rest.pop_back();
+  EXPECT_FALSE(sc.calibrate(rest, SurfaceOffset::kP90).ok());
+}
+
+TEST(SelfCollision, CalibratedSpheresStillReportEveryClapHandMeeting) {
+  const Fitted& f = humanoid();
+  SelfCollision sc = make_collision(f);
+  ASSERT_TRUE(sc.calibrate(rest_spheres(f, sc.diagonal()), SurfaceOffset::kP90).ok());
+  CharacterRefit refit = make_refit(f, sc.diagonal());
+  const int hands = pair_index(sc, region_id(f, "left_hand"), region_id(f, "right_hand"));
+  ASSERT_GE(hands, 0);
+  const Clip& clip = clip_named(f, "clap");
+  uint32_t exact_frames = 0;
+  ItemCounts items;
+  for (float t : frame_times(clip)) {
+    run_frame(refit, sc, clip, t);
+    items.add(sc.count_items());
+    if (!sc.exact()[hands].contact) continue;
+    ++exact_frames;
+    EXPECT_TRUE(sc.sphere_contact()[hands]) << "t " << t;
+  }
+  EXPECT_GE(exact_frames, 2u);
+  EXPECT_GE(items.precision(), 0.9);  // measured 1.0 (docs/self_collision.md)
 }
 
 TEST(SelfCollision, WalkHasNoHandTorsoContactOnEitherSide) {

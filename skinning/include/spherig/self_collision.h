@@ -33,6 +33,19 @@ namespace spherig {
 // τ as a fraction of D (METRICS.md).
 inline constexpr float kExactContactThreshold = 0.005f;
 
+// How calibrate() sets each sphere's contact offset from the rest fit (SphereCollider::
+// set_offsets): o = τ/2 − e, e a statistic of the sphere's surface offsets s over its exposed
+// Fibonacci points (256, those inside no other sphere; s = distance to the rest mesh, > 0
+// outside the mesh, < 0 inside: the surface lies beyond the sphere there). Two spheres with
+// e = 0 then touch when their gap is <= τ, the exact rule; a sphere that pokes out by e acts
+// e smaller. A sphere without exposed points gets e = 0.
+enum class SurfaceOffset : uint8_t {
+  kNone,  // o = 0: the METRICS rule, contact iff the spheres overlap
+  kMean,  // e = mean s: the sphere's average radial error
+  kP90,   // e = 90th percentile of s: its overhang but for the worst tenth of the probes
+  kMax,   // e = max s: its overhang
+};
+
 struct SelfCollisionOptions {
   uint32_t hops = kDefaultFilterHops;  // region-tree hops excluded (collision_filter.h)
   std::vector<std::string> include;    // "a:b" region names, tested even within `hops`
@@ -72,6 +85,13 @@ class SelfCollision {
   float diagonal() const { return diagonal_; }    // D of the rest pose (model units)
   float threshold() const { return threshold_; }  // τ in model units
   float margin() const { return margin_; }        // sphere margin in model units
+  std::span<const float> offsets() const { return collider_.offsets(); }  // from calibrate(); 0 before
+
+  // Per-sphere contact offsets from the rest-pose spheres (model space, create's sphere order)
+  // against the rest-pose mesh, so that a sphere pair counts as a contact when the surfaces
+  // the spheres stand for come within τ (SurfaceOffset). Call once, before the queries.
+  // Returns the offsets (model units). Errors: wrong count, a bad sphere, Embree failures.
+  Result<std::vector<float>> calibrate(std::span<const Sphere> rest_spheres, SurfaceOffset method);
 
   // Sphere contacts of this frame's spheres (sphere_count entries, create's order). Fills
   // contacts() (kDeepestPerRegionPair: the deepest contact of each touching pair, all a region
@@ -113,6 +133,7 @@ class SelfCollision {
   std::vector<uint8_t> sphere_contact_;
   std::vector<ExactPairContact> exact_;
   std::vector<glm::vec3> positions_;
+  std::vector<glm::vec3> rest_positions_;
 
 };
 
