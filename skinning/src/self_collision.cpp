@@ -79,6 +79,7 @@ Result<SelfCollision> SelfCollision::create(const Character& character, const Re
   if (!exact) return Error{"self collision: exact: " + exact.error().message};
   out.exact_query_.emplace(std::move(exact).value());
   out.rest_positions_ = rest_mesh.positions;
+  out.sphere_region_.assign(sphere_region.begin(), sphere_region.end());
   out.positions_ = std::move(rest_mesh.positions);
   if (Status s = out.exact_query_->update(out.positions_); !s) return Error{"self collision: rest pose: " + s.message()};
   return out;
@@ -104,16 +105,25 @@ Result<std::vector<float>> SelfCollision::calibrate(std::span<const Sphere> rest
     std::vector<glm::vec3> unit(256), probes;
     fibonacci_points(unit);
     std::vector<float> distance, signed_offset;
-    std::vector<uint8_t> inside;
+    std::vector<uint8_t> inside, in_tested;
     for (size_t i = 0; i < n; ++i) {
       const Sphere& s = rest_spheres[i];
       probes.clear();
+      in_tested.clear();
       for (const glm::vec3& u : unit) {
         const glm::vec3 p = s.center + s.radius * u;
-        bool covered = false;  // inside another sphere: not on the union's boundary
-        for (size_t j = 0; j < n && !covered; ++j)
-          covered = j != i && glm::distance(p, rest_spheres[j].center) < rest_spheres[j].radius;
-        if (!covered) probes.push_back(p);
+        // Inside another sphere of its region or of a region never tested against it (the
+        // joint's neighbour): not on the body's surface. Spheres of tested regions do not
+        // hide a probe: an overlap with them at rest is what the offset must see.
+        bool covered = false, tested = false;
+        for (size_t j = 0; j < n && !covered; ++j) {
+          if (j == i || !(glm::distance(p, rest_spheres[j].center) < rest_spheres[j].radius)) continue;
+          if (filter().allows(sphere_region_[i], sphere_region_[j])) tested = true;
+          else covered = true;
+        }
+        if (covered) continue;
+        probes.push_back(p);
+        in_tested.push_back(tested);
       }
       if (probes.empty()) {
         offsets[i] = 0.5f * threshold_;
@@ -124,7 +134,11 @@ Result<std::vector<float>> SelfCollision::calibrate(std::span<const Sphere> rest
       mq.value().distances(probes, distance);
       mq.value().inside(probes, inside);
       signed_offset.resize(probes.size());
-      for (size_t k = 0; k < probes.size(); ++k) signed_offset[k] = inside[k] ? -distance[k] : distance[k];
+      float overlap_max = -INFINITY;  // over the probes inside a tested region's sphere at rest
+      for (size_t k = 0; k < probes.size(); ++k) {
+        signed_offset[k] = inside[k] ? -distance[k] : distance[k];
+        if (in_tested[k]) overlap_max = std::max(overlap_max, signed_offset[k]);
+      }
       std::sort(signed_offset.begin(), signed_offset.end());
       float e = 0.0f;
       switch (method) {
@@ -138,6 +152,9 @@ Result<std::vector<float>> SelfCollision::calibrate(std::span<const Sphere> rest
         case SurfaceOffset::kMax: e = signed_offset.back(); break;
         case SurfaceOffset::kNone: break;
       }
+      // Overlaps with tested regions already present at rest are contacts only if the
+      // surfaces meet there: take them at their worst.
+      e = std::max(e, overlap_max);
       offsets[i] = 0.5f * threshold_ - e;
     }
   }

@@ -35,10 +35,13 @@ inline constexpr float kExactContactThreshold = 0.005f;
 
 // How calibrate() sets each sphere's contact offset from the rest fit (SphereCollider::
 // set_offsets): o = τ/2 − e, e a statistic of the sphere's surface offsets s over its exposed
-// Fibonacci points (256, those inside no other sphere; s = distance to the rest mesh, > 0
+// Fibonacci points (256, those inside no other sphere of its own region or of a region the
+// filter never tests against it, e.g. across a joint; s = distance to the rest mesh, > 0
 // outside the mesh, < 0 inside: the surface lies beyond the sphere there). Two spheres with
 // e = 0 then touch when their gap is <= τ, the exact rule; a sphere that pokes out by e acts
-// e smaller. A sphere without exposed points gets e = 0.
+// e smaller. Every statistic is raised to at least the largest s of the probes that lie inside
+// a sphere of a tested region at rest (an overlap present at rest counts only where the
+// surfaces meet). A sphere without exposed points gets e = 0.
 enum class SurfaceOffset : uint8_t {
   kNone,  // o = 0: the METRICS rule, contact iff the spheres overlap
   kMean,  // e = mean s: the sphere's average radial error
@@ -134,6 +137,7 @@ class SelfCollision {
   std::vector<ExactPairContact> exact_;
   std::vector<glm::vec3> positions_;
   std::vector<glm::vec3> rest_positions_;
+  std::vector<uint32_t> sphere_region_;
 
 };
 
