@@ -1,9 +1,10 @@
 // `spherig bench self-collision FILE... [--clip NAME|all] [--fps 30] [--spheres spheres.json]
-// [--refit closed|ceres|rigid] [--csv frames.csv] [--json]`: plays every clip, answers
+// [--refit closed|ceres|rigid] [--offsets none|mean|p90|max] [--csv frames.csv] [--json]
+// [--wall-clock]`: plays every clip, answers
 // self-collision on the refitted spheres and on the fully skinned mesh (the exact ground truth,
 // METRICS.md "Self-collision against exact ground truth", self_collision.h) and prints per
 // character and clip precision, recall, F1 over the items (frame, region pair), the worst miss,
-// and the speed of both sides measured in the same run (steady_clock, docs/self_collision.md).
+// and the speed of both sides measured in the same run (thread CPU time, docs/self_collision.md).
 #include <memory>
 #include <algorithm>
 #include <ctime>
@@ -336,6 +337,8 @@ int bench_file(const BenchCommand& cmd, const std::string& file, const Character
   std::printf("  D = %.4g (rest pose); exact contact: intersection or distance <= %.3g %% D; sphere contact: overlap",
               double(diagonal), 100.0 * sc.threshold() / diagonal);
   if (cmd.margin > 0) std::printf(" or gap <= %.3g %% D", 100.0 * cmd.margin);
+  if (cmd.offsets != "none")
+    std::printf(" with per-sphere offsets from the rest fit (--offsets %s: tau/2 - surface offset)", cmd.offsets.c_str());
   std::printf("\n  baseline: %s (first-contact mode, single thread); sphere query mean of %u repeats per frame, "
               "exact of %u; %s\n",
               kBaseline, cmd.repeat, std::min(cmd.repeat, kExactRepeat),

@@ -79,12 +79,13 @@ BENCHMARK_CAPTURE(BM_Self, boxes, BroadPhase::kRegionBoxes)->Apply(sizes);
 BENCHMARK_CAPTURE(BM_Self, allowed, BroadPhase::kAllowedPairs)->Apply(sizes);
 BENCHMARK_CAPTURE(BM_Self, allpairs, BroadPhase::kAllPairs)->Apply(sizes);
 
-// Remembers µs per query per benchmark so main can print the ratios.
+// Remembers CPU µs per query per benchmark so main can print the ratios (CPU time: the machine
+// may be shared, and wall time then counts the waits for a core).
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     ConsoleReporter::ReportRuns(runs);
-    for (const Run& r : runs) us[r.benchmark_name()] = r.GetAdjustedRealTime();
+    for (const Run& r : runs) us[r.benchmark_name()] = r.GetAdjustedCPUTime();
   }
   std::map<std::string, double> us;
 };
@@ -101,7 +102,7 @@ int main(int argc, char** argv) {
       if (const auto it = reporter.us.find(n); it != reporter.us.end()) return it->second;
     return 0.0;
   };
-  std::printf("\nspheres  boxes µs  allowed µs  allpairs µs  allowed/boxes  allpairs/boxes\n");
+  std::printf("\nCPU time per query\nspheres  boxes µs  allowed µs  allpairs µs  allowed/boxes  allpairs/boxes\n");
   for (uint32_t n : spherig::kSizes) {
     const std::string k = std::to_string(n);
     const double b = get("BM_Self/boxes/" + k), p = get("BM_Self/allowed/" + k), a = get("BM_Self/allpairs/" + k);

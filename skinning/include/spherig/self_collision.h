@@ -3,7 +3,8 @@
 // from the region tree decides the tested region pairs (the items) for both sides:
 // - spheres: SphereCollider (sphere_collider.h) on this frame's spheres; a pair is in contact
 //   when some sphere of one region overlaps some sphere of the other (depth >= -margin; margin 0
-//   by default, the METRICS rule "overlaps");
+//   by default, the METRICS rule "overlaps"), or, after calibrate(), when they come within the
+//   per-sphere offsets measured on the rest fit (SurfaceOffset);
 // - exact: the fully skinned mesh, ExactContactQuery (exact_contact.h, Embree 3 rtcCollide +
 //   exact triangle tests) with τ = 0.5 % of the rest-pose diagonal D.
 // Sized once; per frame, query_spheres, pose_mesh and query_exact allocate nothing of their own
