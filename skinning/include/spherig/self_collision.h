@@ -3,7 +3,8 @@
 // from the region tree decides the tested region pairs (the items) for both sides:
 // - spheres: SphereCollider (sphere_collider.h) on this frame's spheres; a pair is in contact
 //   when some sphere of one region overlaps some sphere of the other (depth >= -margin; margin 0
-//   by default, the METRICS rule "overlaps");
+//   by default, the METRICS rule "overlaps"), or, after calibrate(), when they come within the
+//   per-sphere offsets measured on the rest fit (SurfaceOffset);
 // - exact: the fully skinned mesh, ExactContactQuery (exact_contact.h, Embree 3 rtcCollide +
 //   exact triangle tests) with τ = 0.5 % of the rest-pose diagonal D.
 // Sized once; per frame, query_spheres, pose_mesh and query_exact allocate nothing of their own
@@ -32,6 +33,22 @@ namespace spherig {
 
 // τ as a fraction of D (METRICS.md).
 inline constexpr float kExactContactThreshold = 0.005f;
+
+// How calibrate() sets each sphere's contact offset from the rest fit (SphereCollider::
+// set_offsets): o = τ/2 − e, e a statistic of the sphere's surface offsets s over its exposed
+// Fibonacci points (256, those inside no other sphere of its own region or of a region the
+// filter never tests against it, e.g. across a joint; s = distance to the rest mesh, > 0
+// outside the mesh, < 0 inside: the surface lies beyond the sphere there). Two spheres with
+// e = 0 then touch when their gap is <= τ, the exact rule; a sphere that pokes out by e acts
+// e smaller. Every statistic is raised to at least the largest s of the probes that lie inside
+// a sphere of a tested region at rest (an overlap present at rest counts only where the
+// surfaces meet). A sphere without exposed points gets e = 0.
+enum class SurfaceOffset : uint8_t {
+  kNone,  // o = 0: the METRICS rule, contact iff the spheres overlap
+  kMean,  // e = mean s: the sphere's average radial error
+  kP90,   // e = 90th percentile of s: its overhang but for the worst tenth of the probes
+  kMax,   // e = max s: its overhang
+};
 
 struct SelfCollisionOptions {
   uint32_t hops = kDefaultFilterHops;  // region-tree hops excluded (collision_filter.h)
@@ -72,10 +89,19 @@ class SelfCollision {
   float diagonal() const { return diagonal_; }    // D of the rest pose (model units)
   float threshold() const { return threshold_; }  // τ in model units
   float margin() const { return margin_; }        // sphere margin in model units
+  std::span<const float> offsets() const { return collider_.offsets(); }  // from calibrate(); 0 before
+
+  // Per-sphere contact offsets from the rest-pose spheres (model space, create's sphere order)
+  // against the rest-pose mesh, so that a sphere pair counts as a contact when the surfaces
+  // the spheres stand for come within τ (SurfaceOffset). Call once, before the queries.
+  // Returns the offsets (model units). Errors: wrong count, a bad sphere, Embree failures.
+  Result<std::vector<float>> calibrate(std::span<const Sphere> rest_spheres, SurfaceOffset method);
 
   // Sphere contacts of this frame's spheres (sphere_count entries, create's order). Fills
-  // contacts(), summary() and sphere_contact(). Errors: those of SphereCollider::collide_self.
-  Status query_spheres(std::span<const Sphere> spheres);
+  // contacts() (kDeepestPerRegionPair: the deepest contact of each touching pair, all a region
+  // pair item needs; kAll: every sphere contact), summary() and sphere_contact(). Errors: kAny,
+  // those of SphereCollider::collide_self.
+  Status query_spheres(std::span<const Sphere> spheres, ContactMode mode = ContactMode::kDeepestPerRegionPair);
   // Full-mesh LBS with `skinning` (one matrix per character slot) and the BVH refit of every
   // region. Errors: a wrong matrix count, a non-finite skinned position.
   Status pose_mesh(std::span<const glm::mat4> skinning);
@@ -111,6 +137,8 @@ class SelfCollision {
   std::vector<uint8_t> sphere_contact_;
   std::vector<ExactPairContact> exact_;
   std::vector<glm::vec3> positions_;
+  std::vector<glm::vec3> rest_positions_;
+  std::vector<uint32_t> sphere_region_;
 
 };
 
