@@ -45,7 +45,7 @@ struct RigOptions {
   JointSpace space = JointSpace::kSkinning;
   RigRefit refit = RigRefit::kClosed;
   bool query = true;                       // run the self-collision query in update()
-  ContactMode contacts = ContactMode::kAll;  // sphere_collider.h
+  ContactMode contacts = ContactMode::kDeepestPerRegionPair;  // sphere_collider.h; as SelfCollision
   float margin = 0.0f;                     // contact margin, fraction of rig.diagonal (>= 0)
   uint32_t hops = kDefaultFilterHops;      // region pairs within this many tree edges are not tested
   std::vector<std::string> include;        // "a:b" region names tested even within `hops`
