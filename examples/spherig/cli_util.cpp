@@ -64,6 +64,9 @@ Result<std::vector<const Clip*>> select_clips(const Character& c, const std::str
   return clips;
 }
 
-bool stderr_is_tty() { return ::isatty(STDERR_FILENO) == 1; }
+bool stderr_is_tty() {
+  const char* ci = std::getenv("CI");
+  return ::isatty(STDERR_FILENO) == 1 && !(ci != nullptr && std::string(ci) == "true");
+}
 
 }  // namespace spherig::cli

@@ -12,6 +12,7 @@
 
 #include "cli_util.h"
 #include "commands.h"
+#include "fit_options.h"
 #include "spherig/character_fit.h"
 #include "spherig/gltf_loader.h"
 #include "spherig/metrics.h"
@@ -176,8 +177,10 @@ int run_experiment(const ExperimentCommand& cmd) {
     };
     std::vector<Row> rows;
     for (int m = 0; m < 3; ++m) rows.push_back({"paper only", kMethods[m], true, 0});
-    for (int m = 0; m < 3; ++m) rows.push_back({"spherig default", kMethods[m], false, 0});
-    for (uint32_t b : {32u, 64u, 128u}) rows.push_back({"budget " + std::to_string(b), FitMethod::kM2, false, b});
+    for (int m = 0; m < 3; ++m)
+      rows.push_back({"spherig default (budget 128)", kMethods[m], false, kDefaultMaxSpheres});
+    for (uint32_t b : {32u, 64u}) rows.push_back({"budget " + std::to_string(b), FitMethod::kM2, false, b});
+    rows.push_back({"no budget", FitMethod::kM2, false, 0});
     for (const Row& row : rows) {
       CharacterFitOptions o;
       o.body.method = row.method;

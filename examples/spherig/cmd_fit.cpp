@@ -60,9 +60,18 @@ int run_fit(const FitCommand& cmd) {
   }
   const Character& character = loaded.value();
   const bool tty = stderr_is_tty();
-  if (tty) std::fprintf(stderr, "fitting %s ...\r", cmd.file.c_str());
+  CharacterFitOptions fit_options = options.value();
+  if (tty)
+    fit_options.body.progress = [](double done) {
+      constexpr int kWidth = 30;
+      const int filled = int(done * kWidth + 0.5);
+      std::fprintf(stderr, "\rfitting [%.*s%*s] %3d %%", filled, "##############################", kWidth - filled, "",
+                   int(100.0 * done + 0.5));
+      std::fflush(stderr);
+    };
   const Stopwatch fit_clock;
-  auto fitted = fit_character(character, options.value());
+  auto fitted = fit_character(character, fit_options);
+  if (tty) std::fprintf(stderr, "\r%50s\r", "");
   if (!fitted) {
     std::fprintf(stderr, "spherig fit: %s: %s\n", cmd.file.c_str(), fitted.error().message.c_str());
     return 1;
@@ -131,9 +140,9 @@ int run_fit(const FitCommand& cmd) {
                                  {"low", spec.axis.low}, {"high", spec.axis.high}}}});
   }
   doc["regions"] = regions;
-  std::printf("  spheres: %zu (%u from levels, %u of them trimmed, %u dropped; %u gap spheres; %u removed for the budget)\n",
+  std::printf("  spheres: %zu (%u from levels, %u of them trimmed, %u dropped; %u gap spheres; %u removed for the budget, %u refill rounds)\n",
               set.spheres.size(), fit.body.level_spheres, fit.body.trimmed, fit.body.dropped, fit.body.gap_spheres,
-              fit.body.removed_for_budget);
+              fit.body.removed_for_budget, fit.body.refill_rounds);
   std::printf("  fit %.3f s (CPU %.3f s)\n", fit_clock.wall(), fit_clock.cpu());
 
   nlohmann::json metrics;

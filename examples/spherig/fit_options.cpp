@@ -37,7 +37,9 @@ void add_fit_arguments(CLI::App& cmd, FitArguments& a) {
   cmd.add_option("--method", a.method, "m1 (mean), m2 (Welzl minimum ball) or m1a (adjusted M1)")
       ->capture_default_str();
   cmd.add_option("--pd", a.pd, "penetration depth between kept levels, in [0, 1)")->capture_default_str();
-  cmd.add_option("--max-spheres", a.max_spheres, "budget: N overall, region=M per region, or both (N,torso=8)");
+  cmd.add_option("--max-spheres", a.max_spheres,
+                 "budget: N overall (0 = none), region=M per region, or both (N,torso=8)")
+      ->capture_default_str();
   cmd.add_flag("!--no-gap-fill", a.gap_fill, "keep only the paper's level spheres");
   cmd.add_option("--coverage-target", a.coverage_target, "share of the surface the gap pass covers")
       ->capture_default_str();
@@ -77,11 +79,12 @@ Result<CharacterFitOptions> parse_fit_arguments(const FitArguments& a) {
   else return Error{"--method must be m1, m2 or m1a, got '" + a.method + "'"};
   if (!(a.pd >= 0.0 && a.pd < 1.0)) return Error{"--pd must be in [0, 1), got " + std::to_string(a.pd)};
   o.body.pd = float(a.pd);
+  o.body.max_spheres = kDefaultMaxSpheres;
   for (const std::string& part : split(a.max_spheres, ',')) {
     const auto eq = part.find('=');
     uint32_t n = 0;
-    if (!parse_count(eq == std::string::npos ? part : part.substr(eq + 1), n) || n == 0)
-      return Error{"--max-spheres: '" + part + "' is not N or region=N with N >= 1"};
+    if (!parse_count(eq == std::string::npos ? part : part.substr(eq + 1), n) || (n == 0 && eq != std::string::npos))
+      return Error{"--max-spheres: '" + part + "' is not N (0 = none) or region=N with N >= 1"};
     if (eq == std::string::npos) o.body.max_spheres = n;
     else o.region_budgets.emplace_back(part.substr(0, eq), n);
   }

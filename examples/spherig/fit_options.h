@@ -12,16 +12,19 @@
 
 namespace spherig::cli {
 
+// The total sphere budget when --max-spheres names none (the fit goals are set at it).
+inline constexpr uint32_t kDefaultMaxSpheres = 128;
+
 struct FitArguments {
   uint32_t rays = 80;
   std::string delta = "auto";          // "auto" or a step in model units
   std::string per_level = "torso=2,limbs=1";
   std::string method = "m2";           // m1 | m2 | m1a
   double pd = 0.3;
-  std::string max_spheres;             // "N", "N,region=M,...", "region=M,..." or empty
+  std::string max_spheres = "128";     // "N" (0 = none), "N,region=M,...", "region=M,..." (total 128)
   bool gap_fill = true;
   double coverage_target = 0.997;
-  double max_overhang = 0.015;         // fraction of D; 0 = no trimming
+  double max_overhang = 0.01;          // fraction of D; 0 = no trimming
 };
 
 // Adds --rays, --delta, --per-level, --method, --pd, --max-spheres, --no-gap-fill,

@@ -157,6 +157,9 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
   auto caster = RayCaster::create(mesh, labels);
   if (!caster) return caster.error();
 
+  auto report = [&](double done) {
+    if (options.progress) options.progress(done);
+  };
   BodyFit fit;
   SphereSet spares;  // spheres of the levels that PD selection passed over: gap candidates
   fit.diagonal = bounding_box_diagonal(mesh);
@@ -165,6 +168,7 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
     fit.regions[i].label = regions[i].label;
     if (Status s = fit_region(mesh, caster.value(), regions[i], options, fit.set, spares, fit.regions[i]); !s)
       return Error{"region " + std::to_string(regions[i].label) + ": " + s.message()};
+    report(0.2 * double(i + 1) / double(regions.size()));
   }
 
   std::vector<uint32_t> region_budget;
@@ -185,6 +189,7 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
     // selection has earned its overhang and a spare has not.
     if (options.gap_fill) trim_overhang(mesh, query.value(), 0.5f * options.max_overhang * fit.diagonal, spares);
   }
+  report(0.3);
   fit.level_spheres = uint32_t(fit.set.spheres.size());
   fit.removed_for_budget = enforce_budget(samples.value(), epsilon, options.max_spheres, region_budget, fit.set);
   fit.sample_coverage_levels = sample_coverage(samples.value().points, fit.set.spheres, epsilon);
@@ -195,11 +200,49 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
     gap.coverage_target = options.coverage_target;
     gap.max_spheres = options.max_spheres;
     gap.region_budget = region_budget;
+    for (float h : options.gap_inflation) gap.inflation.push_back(h * fit.diagonal);
+    gap.shifts = options.gap_shifts;
+    // Outside volume priced against coverage: both as shares, a sample standing for A/n of
+    // the surface and the volume per unit depth above it (gap_fill.h).
+    double area = 0.0, volume = 0.0;
+    for (const glm::uvec3& t : mesh.triangles) {
+      const glm::dvec3 a(mesh.positions[t.x]), b(mesh.positions[t.y]), c(mesh.positions[t.z]);
+      area += 0.5 * glm::length(glm::cross(b - a, c - a));
+      volume += glm::dot(a, glm::cross(b, c)) / 6.0;
+    }
+    if (volume > 0.0) gap.outside_price = float(double(options.outside_weight) * area / volume);
     auto stats = close_gaps(caster.value(), query.value(), samples.value(), gap, spares, fit.set);
     if (!stats) return stats.error();
+    report(0.6);
     fit.gap_spheres = stats.value().added;
     fit.sample_coverage_final = stats.value().coverage_after;
+    // Within a budget, greedy cover leaves weak early choices in place: drop the spheres that
+    // alone cover least (a share of the set that varies per round, so rounds differ) and
+    // cover again with fresh candidates; keep the result only if it covers more.
+    constexpr double kDropShare[] = {0.1, 0.2, 0.05, 0.3, 0.15, 0.25};
+    uint32_t failures = 0;
+    for (uint32_t round = 0; round < options.refill_rounds && options.max_spheres > 0 && failures < 3 &&
+                             fit.sample_coverage_final < options.coverage_target;
+         ++round) {
+      SphereSet trial = fit.set;
+      const uint32_t size = uint32_t(trial.spheres.size());
+      const uint32_t drop = std::max<uint32_t>(1, uint32_t(kDropShare[round % 6] * size));
+      if (drop >= size) break;
+      enforce_budget(samples.value(), epsilon, size - drop, region_budget, trial);
+      auto refill = close_gaps(caster.value(), query.value(), samples.value(), gap, spares, trial);
+      if (!refill) return refill.error();
+      report(0.6 + 0.4 * double(round + 1) / double(options.refill_rounds));
+      if (!(refill.value().coverage_after > fit.sample_coverage_final)) {
+        ++failures;
+        continue;
+      }
+      failures = 0;
+      fit.set = std::move(trial);
+      fit.sample_coverage_final = refill.value().coverage_after;
+      ++fit.refill_rounds;
+    }
   }
+  report(1.0);
   sort_spheres(regions, fit.set);
   for (RegionFitReport& r : fit.regions)
     r.spheres = uint32_t(std::count_if(fit.set.spheres.begin(), fit.set.spheres.end(),

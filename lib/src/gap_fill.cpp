@@ -34,6 +34,59 @@ float medial_radius(const MeshQuery& query, const glm::vec3& p, const glm::vec3&
   return lo;
 }
 
+// The samples bucketed in a uniform grid, so a sphere visits only the samples near it.
+class SampleGrid {
+ public:
+  SampleGrid(std::span<const glm::vec3> points, float cell) : points_(points) {
+    if (points.empty()) return;
+    lo_ = hi_ = points[0];
+    for (const glm::vec3& p : points) {
+      lo_ = glm::min(lo_, p);
+      hi_ = glm::max(hi_, p);
+    }
+    const float extent = std::max({hi_.x - lo_.x, hi_.y - lo_.y, hi_.z - lo_.z, 1e-30f});
+    cell_ = std::max(cell, extent / float(kMaxCells));
+    for (int a = 0; a < 3; ++a) dims_[a] = std::min(kMaxCells, int((hi_[a] - lo_[a]) / cell_) + 1);
+    start_.assign(size_t(dims_[0]) * dims_[1] * dims_[2] + 1, 0);
+    std::vector<uint32_t> cell_of(points.size());
+    for (size_t i = 0; i < points.size(); ++i) {
+      const glm::ivec3 c = coords(points[i]);
+      cell_of[i] = uint32_t((size_t(c.z) * dims_[1] + c.y) * dims_[0] + c.x);
+      ++start_[cell_of[i] + 1];
+    }
+    for (size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+    index_.resize(points.size());
+    std::vector<uint32_t> next(start_.begin(), start_.end() - 1);
+    for (size_t i = 0; i < points.size(); ++i) index_[next[cell_of[i]]++] = uint32_t(i);
+  }
+
+  // Calls f(i) for every sample i within `reach` of s's centre and some others, each once,
+  // in a fixed order.
+  template <class F>
+  void visit(const glm::vec3& centre, float reach, F&& f) const {
+    if (index_.empty()) return;
+    const glm::ivec3 a = coords(centre - glm::vec3(reach)), b = coords(centre + glm::vec3(reach));
+    for (int z = a.z; z <= b.z; ++z)
+      for (int y = a.y; y <= b.y; ++y) {
+        const size_t row = (size_t(z) * dims_[1] + y) * dims_[0];
+        for (uint32_t k = start_[row + a.x]; k < start_[row + b.x + 1]; ++k) f(index_[k]);
+      }
+  }
+
+ private:
+  static constexpr int kMaxCells = 128;
+  glm::ivec3 coords(const glm::vec3& p) const {
+    glm::ivec3 c;
+    for (int a = 0; a < 3; ++a) c[a] = std::clamp(int(std::floor((p[a] - lo_[a]) / cell_)), 0, dims_[a] - 1);
+    return c;
+  }
+  std::span<const glm::vec3> points_;
+  glm::vec3 lo_{0.0f}, hi_{0.0f};
+  float cell_ = 1.0f;
+  int dims_[3] = {1, 1, 1};
+  std::vector<uint32_t> start_, index_;
+};
+
 }  // namespace
 
 Result<CoverageSamples> coverage_samples(const TriangleMesh& mesh, std::span<const uint32_t> labels,
@@ -73,6 +126,7 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
   std::vector<float> gap(n, std::numeric_limits<float>::infinity());
   for (size_t i = 0; i < n; ++i)
     for (const FittedSphere& s : set.spheres) gap[i] = std::min(gap[i], gap_of(samples.points[i], s.sphere));
+  const SampleGrid grid(samples.points, 4.0f * std::max(options.epsilon, 1e-6f));
   std::vector<uint32_t> region_count;
   for (const FittedSphere& s : set.spheres) {
     if (s.region >= region_count.size()) region_count.resize(s.region + 1, 0);
@@ -85,18 +139,36 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
   size_t covered = size_t(std::count_if(gap.begin(), gap.end(), [&](float g) { return g <= options.epsilon; }));
   auto share = [&] { return n == 0 ? 1.0 : double(covered) / double(n); };
   auto budget_left = [&] { return options.max_spheres == 0 || set.spheres.size() < options.max_spheres; };
-  // A candidate is a medial ball grown from sample `seed`, or spare sphere seed - n.
+  // A candidate is a medial ball grown from sample `seed` (inflated by options.inflation[variant]),
+  // or spare sphere seed - n. Its score is the samples it would newly cover minus the price of
+  // the volume it puts outside the body, which does not change as spheres are added: scores
+  // only fall, as lazy greedy needs.
   struct Candidate {
     Sphere sphere;
     size_t seed;
+    uint32_t variant;
     uint32_t region;
     uint32_t gain;
+    float cost;
+    float score() const { return float(gain) - cost; }
   };
   auto covers = [&](const Sphere& s) {
     uint32_t g = 0;
-    for (size_t i = 0; i < n; ++i)
+    grid.visit(s.center, s.radius + options.epsilon, [&](uint32_t i) {
       if (gap[i] > options.epsilon && gap_of(samples.points[i], s) <= options.epsilon) ++g;
+    });
     return g;
+  };
+  // The volume outside the body, per sample: where the sphere crosses the surface, its depth
+  // above a sample inside it; summed, times the area per sample, that is the volume of its caps.
+  auto outside_cost = [&](const Sphere& s) {
+    if (!(options.outside_price > 0.0f)) return 0.0f;
+    double depth = 0.0;
+    grid.visit(s.center, s.radius, [&](uint32_t i) { depth += std::max(0.0f, -gap_of(samples.points[i], s)); });
+    return float(depth * options.outside_price);
+  };
+  auto make = [&](const Sphere& s, size_t seed, uint32_t variant, uint32_t region) {
+    return Candidate{s, seed, variant, region, covers(s), outside_cost(s)};
   };
 
   GapFillStats stats;
@@ -110,37 +182,60 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
     std::vector<Candidate> candidates;
     if (first_round)
       for (size_t k = 0; k < spares.spheres.size(); ++k)
-        candidates.push_back({spares.spheres[k].sphere, n + k, spares.spheres[k].region,
-                              covers(spares.spheres[k].sphere)});
+        candidates.push_back(make(spares.spheres[k].sphere, n + k, 0, spares.spheres[k].region));
     first_round = false;
     std::vector<size_t> seeds;
     for (size_t i = 0; i < n; ++i)
       if (gap[i] > options.epsilon && !tried[i] && !region_full(samples.regions[i])) seeds.push_back(i);
     if (seeds.empty() && candidates.empty()) break;
     const size_t stride = std::max<size_t>(1, (seeds.size() + options.candidates - 1) / options.candidates);
+    const float widest = options.inflation.empty() ? 0.0f : *std::max_element(options.inflation.begin(), options.inflation.end());
     for (size_t k = 0; k < seeds.size(); k += stride) {
-      const size_t i = seeds[k];
+      size_t i = seeds[k];
       tried[i] = 1;
-      const glm::vec3 p = samples.points[i], nrm = samples.normals[i];
-      Ray ray{p - nrm * nudge, -nrm};
-      RayHit hit;
-      caster.cast(kAnyRegion, std::span(&ray, 1), std::span(&hit, 1), RayBatching::kSingle);
-      if (!hit.hit()) {
-        ++stats.unfixable;
-        continue;
+      for (uint32_t shift = 0; shift <= options.shifts; ++shift) {
+        const glm::vec3 p = samples.points[i], nrm = samples.normals[i];
+        Ray ray{p - nrm * nudge, -nrm};
+        RayHit hit;
+        caster.cast(kAnyRegion, std::span(&ray, 1), std::span(&hit, 1), RayBatching::kSingle);
+        const float r = hit.hit() ? medial_radius(query, p, nrm, 0.5f * hit.distance) : 0.0f;
+        if (!(r > 0.0f)) {
+          stats.unfixable += shift == 0 ? 1 : 0;
+          break;
+        }
+        const uint32_t variants = uint32_t(options.inflation.size());
+        for (uint32_t v = 0; v < variants; ++v)
+          candidates.push_back(make({p - nrm * r, r + options.inflation[v]}, i, shift * variants + v, samples.regions[i]));
+        if (shift == options.shifts) break;
+        // Shift the seed to the middle of the uncovered patch around it (the sample nearest
+        // the patch's centroid), where the ball covers more of the patch.
+        const float reach = std::min(r, std::sqrt(2.0f * r * (options.epsilon + widest)));
+        glm::dvec3 sum(0.0);
+        uint32_t count = 0;
+        auto in_patch = [&](uint32_t j) {
+          return gap[j] > options.epsilon && samples.regions[j] == samples.regions[i] &&
+                 glm::dot(samples.normals[j], nrm) > 0.7f && glm::distance(samples.points[j], p) <= reach;
+        };
+        grid.visit(p, reach, [&](uint32_t j) {
+          if (in_patch(j)) { sum += glm::dvec3(samples.points[j]); ++count; }
+        });
+        if (count < 2) break;
+        const glm::vec3 middle(sum / double(count));
+        size_t best = i;
+        float best_d = glm::distance(p, middle);
+        grid.visit(p, reach, [&](uint32_t j) {
+          const float d = glm::distance(samples.points[j], middle);
+          if (in_patch(j) && (d < best_d || (d == best_d && j < best))) { best = j; best_d = d; }
+        });
+        if (best == i) break;
+        i = best;
       }
-      const float r = medial_radius(query, p, nrm, 0.5f * hit.distance);
-      if (!(r > 0.0f)) {
-        ++stats.unfixable;
-        continue;
-      }
-      const Sphere s{p - nrm * r, r};
-      candidates.push_back({s, i, samples.regions[i], covers(s)});
     }
     // Lazy greedy set cover: gains only shrink as spheres are added, so a candidate whose
     // recomputed gain still tops the stale gains of the others is the best one.
     auto better = [](const Candidate& a, const Candidate& b) {
-      return a.gain < b.gain || (a.gain == b.gain && a.seed > b.seed);
+      const float sa = a.score(), sb = b.score();
+      return sa < sb || (sa == sb && (a.seed > b.seed || (a.seed == b.seed && a.variant > b.variant)));
     };
     std::make_heap(candidates.begin(), candidates.end(), better);
     bool accepted = false;
@@ -150,7 +245,7 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
       candidates.pop_back();
       if (region_full(c.region)) continue;
       c.gain = covers(c.sphere);
-      if (c.gain == 0) continue;
+      if (c.gain == 0 || !(c.score() > 0.0f)) continue;
       if (!candidates.empty() && better(c, candidates.front())) {
         candidates.push_back(c);
         std::push_heap(candidates.begin(), candidates.end(), better);
@@ -175,9 +270,10 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
         fs.first_contact = uint32_t(set.contacts.size());
         std::vector<std::pair<float, uint32_t>> near;
         const glm::vec3 seed_point = samples.points[c.seed];
-        for (size_t i = 0; i < n; ++i)
+        grid.visit(c.sphere.center, c.sphere.radius + options.epsilon, [&](uint32_t i) {
           if (i != c.seed && samples.regions[i] == fs.region && gap_of(samples.points[i], c.sphere) <= options.epsilon)
-            near.emplace_back(glm::distance(samples.points[i], seed_point), uint32_t(i));
+            near.emplace_back(glm::distance(samples.points[i], seed_point), i);
+        });
         const size_t keep = std::min<size_t>(near.size(), options.max_contacts > 0 ? options.max_contacts - 1 : 0);
         std::partial_sort(near.begin(), near.begin() + keep, near.end());
         std::vector<uint32_t> defining{uint32_t(c.seed)};
@@ -193,11 +289,11 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
       ++region_count[fs.region];
       ++stats.added;
       accepted = true;
-      for (size_t i = 0; i < n; ++i) {
+      grid.visit(fs.sphere.center, fs.sphere.radius + options.epsilon, [&](uint32_t i) {
         const bool was = gap[i] <= options.epsilon;
         gap[i] = std::min(gap[i], gap_of(samples.points[i], fs.sphere));
         if (!was && gap[i] <= options.epsilon) ++covered;
-      }
+      });
     }
     if (!accepted && seeds.size() <= options.candidates) break;
   }

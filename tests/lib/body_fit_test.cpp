@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <numeric>
 
@@ -127,21 +128,65 @@ TEST(BodyFit, GapFillReachesTheCoverageTargetOnTheMetricsProtocol) {
   EXPECT_GE(metrics.value().coverage[1], 0.99);  // ε = 0.5 % D; the other sample set may differ a little
 }
 
-TEST(BodyFit, GapSpheresStayInsideTheSurface) {
+TEST(BodyFit, GapSpheresStickOutByAtMostTheirInflation) {
   const TriangleMesh m = capsule();
   const std::vector<uint32_t> labels(m.triangles.size(), 0);
+  for (const std::vector<float>& inflation : {std::vector<float>{0.0f}, std::vector<float>{0.0f, 0.005f, 0.01f}}) {
+    BodyFitOptions o;
+    o.pd = 0.0f;
+    o.gap_inflation = inflation;
+    const BodyFit f = fit(m, labels, one_region(m), o);
+    auto query = MeshQuery::build(m);
+    ASSERT_TRUE(query.ok());
+    const float widest = *std::max_element(inflation.begin(), inflation.end()) * f.diagonal;
+    for (const FittedSphere& s : f.set.spheres) {
+      if (s.level != kGapLevel) continue;
+      EXPECT_TRUE(query.value().inside(s.sphere.center));
+      // Inscribed, inflated, then grown only to hold the nearest samples: by less than ε.
+      EXPECT_LE(s.sphere.radius, query.value().distance(s.sphere.center) + widest + o.coverage_epsilon * f.diagonal);
+      EXPECT_GE(s.contact_count, 1u);
+    }
+  }
+}
+
+// On a box, inscribed balls touch a flat face in a point and cover little of it; balls allowed
+// to stick out by 0.5-1 % D cover much more, and their outside volume is priced.
+TEST(BodyFit, InflatedGapCandidatesCoverABoxWithFewerSpheres) {
+  const TriangleMesh m = test::box({-0.5f, -0.1f, -0.1f}, {0.5f, 0.1f, 0.1f});
+  const std::vector<uint32_t> labels(m.triangles.size(), 0);
   BodyFitOptions o;
-  o.pd = 0.0f;
-  const BodyFit f = fit(m, labels, one_region(m), o);
+  o.gap_inflation = {0.0f};
+  const BodyFit tight = fit(m, labels, one_region(m), o);
+  o.gap_inflation = {0.0f, 0.005f, 0.01f};
+  const BodyFit loose = fit(m, labels, one_region(m), o);
+  EXPECT_GE(loose.sample_coverage_final, o.coverage_target);
+  EXPECT_GE(tight.sample_coverage_final, o.coverage_target);
+  EXPECT_LT(loose.set.spheres.size(), tight.set.spheres.size());
+  // Priced out: a weight so high that no inflated ball pays for itself adds none of them.
+  o.outside_weight = 1e6f;
+  const BodyFit priced = fit(m, labels, one_region(m), o);
   auto query = MeshQuery::build(m);
   ASSERT_TRUE(query.ok());
-  for (const FittedSphere& s : f.set.spheres) {
+  for (const FittedSphere& s : priced.set.spheres) {
     if (s.level != kGapLevel) continue;
-    EXPECT_TRUE(query.value().inside(s.sphere.center));
-    // Inscribed, grown only to hold the nearest samples: by far less than ε.
-    EXPECT_LE(s.sphere.radius, query.value().distance(s.sphere.center) + o.coverage_epsilon * f.diagonal);
-    EXPECT_GE(s.contact_count, 1u);
+    EXPECT_LE(s.sphere.radius,  // the medial bisection stops within 0.1 %
+              query.value().distance(s.sphere.center) * 1.001f + o.coverage_epsilon * priced.diagonal);
   }
+}
+
+// Within a budget, the refill rounds keep a round only when it covers more.
+TEST(BodyFit, RefillRoundsNeverLowerCoverageWithinABudget) {
+  const TriangleMesh m = test::box({-0.5f, -0.1f, -0.1f}, {0.5f, 0.1f, 0.1f});
+  const std::vector<uint32_t> labels(m.triangles.size(), 0);
+  BodyFitOptions o;
+  o.max_spheres = 12;
+  o.refill_rounds = 0;
+  const BodyFit once = fit(m, labels, one_region(m), o);
+  o.refill_rounds = 8;
+  const BodyFit refilled = fit(m, labels, one_region(m), o);
+  EXPECT_EQ(refilled.set.spheres.size(), 12u);
+  EXPECT_GE(refilled.sample_coverage_final, once.sample_coverage_final);
+  EXPECT_EQ(refilled.sample_coverage_final > once.sample_coverage_final, refilled.refill_rounds > 0);
 }
 
 TEST(BodyFit, SphereBudgetIsHonouredExactly) {

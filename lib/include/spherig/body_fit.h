@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -29,13 +30,22 @@ struct BodyFitOptions {
   FitMethod method = FitMethod::kM2;
   float pd = 0.3f;                  // penetration depth in [0, 1)
   bool gap_fill = true;             // close gaps after the paper's levels
-  float max_overhang = 0.015f;      // trim level spheres sticking out further (fraction of D); 0 = off
+  float max_overhang = 0.01f;       // trim level spheres sticking out further (fraction of D); 0 = off
   float coverage_epsilon = 0.005f;  // as a fraction of the bounding-box diagonal D
   float coverage_target = 0.997f;   // share of gap samples the gap pass aims to cover
   uint32_t max_spheres = 0;         // total budget; 0 = none
   uint32_t gap_samples = 50000;     // the gap pass's own surface samples
   uint64_t gap_seed = 3;            // their seed (not METRICS.md's 1, so figures stay honest)
   uint32_t min_arc_hits = 3;        // an arc with fewer hits gets no sphere at that level
+  // Gap candidates per medial ball: its radius plus each of these (fractions of D); a ball
+  // allowed to stick out a little covers a much wider patch of a flat or convex surface.
+  std::vector<float> gap_inflation = {0.0f, 0.005f, 0.01f};
+  float outside_weight = 0.6f;      // coverage share a gap sphere must win per outside-volume share it adds
+  uint32_t gap_shifts = 1;          // extra candidates from seeds moved to the middle of their patch
+  uint32_t refill_rounds = 8;       // within a budget: drop the weakest spheres and cover again (0 = off)
+  // Called with the share of the fit done, in [0, 1], rising, from the calling thread (e.g. a
+  // progress bar); empty = none. It must not touch the fit's inputs.
+  std::function<void(double)> progress;
 };
 
 // What the traversal of one region did.
@@ -57,6 +67,7 @@ struct BodyFit {
   uint32_t level_spheres = 0;            // spheres from the paper's levels
   uint32_t gap_spheres = 0;              // added by the gap pass
   uint32_t removed_for_budget = 0;
+  uint32_t refill_rounds = 0;            // refill rounds that raised coverage (and were kept)
   uint32_t trimmed = 0;                  // level spheres shrunk for overhang
   uint32_t dropped = 0;                  // level spheres removed by trimming
   double sample_coverage_levels = 0.0;   // gap-sample coverage after the levels

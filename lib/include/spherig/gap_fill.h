@@ -36,6 +36,16 @@ struct GapFillOptions {
   std::span<const uint32_t> region_budget;  // per region label; 0 or absent = unlimited
   uint32_t max_contacts = 16;       // defining points kept per gap sphere
   uint32_t candidates = 800;        // candidate balls per round of the greedy cover
+  // Candidates per medial ball: its radius plus each of these (model units, >= 0).
+  std::vector<float> inflation = {0.0f};
+  // Price of outside volume per unit of depth (1 / model units): a candidate's score is the
+  // samples it newly covers minus this times the summed depth below its surface of the
+  // samples inside it (times A/n that sum is the volume of its caps outside the body).
+  // Weighing coverage share against outside-volume share at w: price = w·A/V. 0 = free.
+  float outside_price = 0.0f;
+  // Times a seed moves to the sample nearest the middle of the uncovered patch around it,
+  // each giving another medial ball (and its inflations) as a candidate.
+  uint32_t shifts = 0;
 };
 
 struct GapFillStats {
@@ -50,9 +60,10 @@ struct GapFillStats {
 // with their own level and defining points) and the medial balls of uncovered samples p
 // (level kGapLevel, method kM1): centre on p's inward normal, the largest radius for which the
 // ball stays inside the surface (bisection on `query` distances, capped by half the chord to
-// the opposite wall found with `caster`). The candidate covering most uncovered samples goes
-// first (lazy greedy); rounds of new candidates follow until the target or the budget is
-// reached. A medial sphere's defining points are p and the covered samples nearest to it (at
+// the opposite wall found with `caster`), each also inflated by options.inflation. The
+// candidate with the best score (newly covered samples minus its outside-volume price) goes
+// first (lazy greedy); candidates whose score is not positive are never added; rounds of new
+// candidates follow until the target or the budget is reached. A medial sphere's defining points are p and the covered samples nearest to it (at
 // most max_contacts), all inside it: the radius grows to hold them, by less than epsilon.
 Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query, const CoverageSamples& samples,
                                 const GapFillOptions& options, const SphereSet& spares, SphereSet& set);
