@@ -242,6 +242,10 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
       ++fit.refill_rounds;
     }
   }
+  // Sole-covered samples kept within 85 % of epsilon: the margin holds the surface between
+  // the gap pass's samples (METRICS.md's differ), while the radii still lose their slack.
+  if (options.gap_fill && options.tighten)
+    fit.tightened = tighten_radii(mesh, samples.value(), epsilon, 0.85f * epsilon, fit.set);
   report(1.0);
   sort_spheres(regions, fit.set);
   for (RegionFitReport& r : fit.regions)

@@ -355,4 +355,40 @@ uint32_t enforce_budget(const CoverageSamples& samples, float epsilon, uint32_t 
   return removed;
 }
 
+uint32_t tighten_radii(const TriangleMesh& mesh, const CoverageSamples& samples, float epsilon, float keep,
+                       SphereSet& set) {
+  const size_t n = samples.points.size();
+  std::vector<uint32_t> cover_count(n, 0);
+  const SampleGrid grid(samples.points, 4.0f * std::max(epsilon, 1e-6f));
+  for (const FittedSphere& fs : set.spheres)
+    grid.visit(fs.sphere.center, fs.sphere.radius + epsilon, [&](uint32_t i) {
+      if (gap_of(samples.points[i], fs.sphere) <= epsilon) ++cover_count[i];
+    });
+  uint32_t shrunk = 0;
+  for (size_t k = 0; k < set.spheres.size(); ++k) {
+    Sphere& s = set.spheres[k].sphere;
+    // The radius must keep every defining point inside and every sample that only this
+    // sphere covers within `keep`.
+    float need = 0.0f;
+    for (const SurfaceSample& c : set.contacts_of(k)) {
+      const glm::uvec3 t = mesh.triangles[c.triangle];
+      const glm::vec3 p = (1.0f - c.barycentric.x - c.barycentric.y) * mesh.positions[t.x] +
+                          c.barycentric.x * mesh.positions[t.y] + c.barycentric.y * mesh.positions[t.z];
+      need = std::max(need, glm::distance(s.center, p));
+    }
+    grid.visit(s.center, s.radius + epsilon, [&](uint32_t i) {
+      if (cover_count[i] == 1 && gap_of(samples.points[i], s) <= epsilon)
+        need = std::max(need, glm::distance(s.center, samples.points[i]) - keep);
+    });
+    if (!(need < s.radius)) continue;
+    const Sphere before = s;
+    s.radius = need;
+    grid.visit(before.center, before.radius + epsilon, [&](uint32_t i) {
+      if (gap_of(samples.points[i], before) <= epsilon && gap_of(samples.points[i], s) > epsilon) --cover_count[i];
+    });
+    ++shrunk;
+  }
+  return shrunk;
+}
+
 }  // namespace spherig

@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "lib/test_shapes.h"
+#include "spherig/gap_fill.h"
 #include "spherig/mesh_query.h"
 #include "spherig/metrics.h"
 
@@ -187,6 +188,33 @@ TEST(BodyFit, RefillRoundsNeverLowerCoverageWithinABudget) {
   EXPECT_EQ(refilled.set.spheres.size(), 12u);
   EXPECT_GE(refilled.sample_coverage_final, once.sample_coverage_final);
   EXPECT_EQ(refilled.sample_coverage_final > once.sample_coverage_final, refilled.refill_rounds > 0);
+}
+
+TEST(BodyFit, TightenedRadiiKeepCoverageAndDefiningPointsAndOnlyShrink) {
+  const TriangleMesh m = test::box({-0.5f, -0.1f, -0.1f}, {0.5f, 0.1f, 0.1f});
+  const std::vector<uint32_t> labels(m.triangles.size(), 0);
+  BodyFitOptions o;
+  o.tighten = false;
+  const BodyFit loose = fit(m, labels, one_region(m), o);
+  auto samples = coverage_samples(m, labels, 20000, 5);
+  ASSERT_TRUE(samples.ok());
+  const float epsilon = o.coverage_epsilon * loose.diagonal;
+  SphereSet tight = loose.set;
+  const uint32_t shrunk = tighten_radii(m, samples.value(), epsilon, 0.85f * epsilon, tight);
+  EXPECT_GT(shrunk, 0u);
+  EXPECT_EQ(sample_coverage(samples.value().points, tight.spheres, epsilon),
+            sample_coverage(samples.value().points, loose.set.spheres, epsilon));
+  ASSERT_EQ(tight.spheres.size(), loose.set.spheres.size());
+  uint32_t smaller = 0;
+  for (size_t k = 0; k < tight.spheres.size(); ++k) {
+    EXPECT_LE(tight.spheres[k].sphere.radius, loose.set.spheres[k].sphere.radius);
+    EXPECT_EQ(tight.spheres[k].sphere.center, loose.set.spheres[k].sphere.center);
+    smaller += tight.spheres[k].sphere.radius < loose.set.spheres[k].sphere.radius ? 1 : 0;
+    for (const SurfaceSample& c : tight.contacts_of(k))
+      EXPECT_LE(glm::distance(contact_point(m, c), tight.spheres[k].sphere.center),
+                tight.spheres[k].sphere.radius * 1.000001f);
+  }
+  EXPECT_EQ(smaller, shrunk);
 }
 
 TEST(BodyFit, SphereBudgetIsHonouredExactly) {

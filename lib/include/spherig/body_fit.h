@@ -43,6 +43,7 @@ struct BodyFitOptions {
   float outside_weight = 0.6f;      // coverage share a gap sphere must win per outside-volume share it adds
   uint32_t gap_shifts = 1;          // extra candidates from seeds moved to the middle of their patch
   uint32_t refill_rounds = 8;       // within a budget: drop the weakest spheres and cover again (0 = off)
+  bool tighten = true;              // at the end, shrink radii as far as coverage and defining points allow
   // Called with the share of the fit done, in [0, 1], rising, from the calling thread (e.g. a
   // progress bar); empty = none. It must not touch the fit's inputs.
   std::function<void(double)> progress;
@@ -68,6 +69,7 @@ struct BodyFit {
   uint32_t gap_spheres = 0;              // added by the gap pass
   uint32_t removed_for_budget = 0;
   uint32_t refill_rounds = 0;            // refill rounds that raised coverage (and were kept)
+  uint32_t tightened = 0;                // spheres shrunk by tighten_radii
   uint32_t trimmed = 0;                  // level spheres shrunk for overhang
   uint32_t dropped = 0;                  // level spheres removed by trimming
   double sample_coverage_levels = 0.0;   // gap-sample coverage after the levels

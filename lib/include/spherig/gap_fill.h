@@ -74,6 +74,13 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
 uint32_t enforce_budget(const CoverageSamples& samples, float epsilon, uint32_t max_spheres,
                         std::span<const uint32_t> region_budget, SphereSet& set);
 
+// Shrinks each sphere in turn (set order) to the smallest radius, about its own centre, that
+// keeps its defining points inside and every sample that it alone covers (within epsilon)
+// within `keep` (<= epsilon; less leaves a margin for surface between the samples): coverage
+// of `samples` stays the same, outside volume only falls. Returns how many shrank.
+uint32_t tighten_radii(const TriangleMesh& mesh, const CoverageSamples& samples, float epsilon, float keep,
+                       SphereSet& set);
+
 // Share of samples within epsilon of some sphere.
 double sample_coverage(std::span<const glm::vec3> points, std::span<const FittedSphere> spheres, float epsilon);
 
