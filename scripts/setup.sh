@@ -23,5 +23,7 @@ if ((${#missing[@]})); then
 fi
 
 build_dir="${SPHERIG_BUILD_DIR:-build}"
+# The MPFB2 rigs for the MakeHuman import tests (optional: skipped without network).
+bash scripts/fetch_mpfb2.sh "$build_dir/mpfb2" || true
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo "$@" >/dev/null
 cmake --build "$build_dir" --parallel "$(nproc)"

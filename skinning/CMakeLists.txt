@@ -10,6 +10,9 @@ add_library(spherig_skinning
   src/sphere_file.cpp
   src/self_collision.cpp
   src/gltf_export.cpp
+  src/makehuman_import.cpp
+  src/bvh_reader.cpp
+  src/character_gltf_writer.cpp
 )
 target_include_directories(spherig_skinning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(spherig_skinning

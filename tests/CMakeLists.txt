@@ -74,6 +74,9 @@ if(SPHERIG_TESTS)
       skinning/self_collision_test.cpp
       skinning/render_character_test.cpp
       skinning/gltf_export_test.cpp
+      skinning/makehuman_import_test.cpp
+      skinning/bvh_reader_test.cpp
+      skinning/character_gltf_writer_test.cpp
       support/allocation_counter.cpp
     LIBS spherig_skinning spherig_core nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)
   include(reference/threejs.cmake)
