@@ -10,6 +10,8 @@ add_executable(spherig
   spherig/cmd_bench.cpp
   spherig/cmd_render.cpp
   spherig/cmd_export.cpp
+  spherig/cmd_import_makehuman.cpp
+  spherig/cmd_author_clips.cpp
   spherig/sphere_setup.cpp
   spherig/fit_options.cpp
   spherig/cli_util.cpp

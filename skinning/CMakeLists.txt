@@ -13,6 +13,7 @@ add_library(spherig_skinning
   src/makehuman_import.cpp
   src/bvh_reader.cpp
   src/character_gltf_writer.cpp
+  src/clip_author.cpp
 )
 target_include_directories(spherig_skinning PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(spherig_skinning

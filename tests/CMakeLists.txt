@@ -77,6 +77,7 @@ if(SPHERIG_TESTS)
       skinning/makehuman_import_test.cpp
       skinning/bvh_reader_test.cpp
       skinning/character_gltf_writer_test.cpp
+      skinning/clip_author_test.cpp
       support/allocation_counter.cpp
     LIBS spherig_skinning spherig_core nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)
   include(reference/threejs.cmake)

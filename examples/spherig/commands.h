@@ -33,5 +33,9 @@ void add_bench_command(CLI::App& app, int& exit_code);
 void add_render_command(CLI::App& app, int& exit_code);
 // Adds `spherig export FILE [--spheres S] [--clip NAME|all] [--fps F] -o out.glb`.
 void add_export_command(CLI::App& app, int& exit_code);
+// Adds `spherig import-makehuman --obj base.obj --skeleton RIG --weights W [--bvh B]... [--no-clips] -o out.glb`.
+void add_import_makehuman_command(CLI::App& app, int& exit_code);
+// Adds `spherig author-clips FILE -o out.glb`: FILE with walk, clap, hands_on_hips, cross_arms authored for it.
+void add_author_clips_command(CLI::App& app, int& exit_code);
 
 }  // namespace spherig::cli

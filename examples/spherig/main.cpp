@@ -18,6 +18,8 @@ int main(int argc, char** argv) {
   spherig::cli::add_bench_command(app, exit_code);
   spherig::cli::add_render_command(app, exit_code);
   spherig::cli::add_export_command(app, exit_code);
+  spherig::cli::add_import_makehuman_command(app, exit_code);
+  spherig::cli::add_author_clips_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
