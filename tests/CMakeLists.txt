@@ -242,6 +242,7 @@ if(SPHERIG_TESTS)
   endforeach()
 
   include(reference/gltf_validator.cmake)
+  include(reference/makehuman_cli.cmake)
 
   # The default character and its generator (examples/make_humanoid).
   # One process: every case reads the same generated character, made once (several seconds).

@@ -325,7 +325,9 @@ Clip to_clip(const Body& body, const std::string& name, const std::vector<std::v
   clip.duration = float(frames.size() - 1) / body.options.fps;
   for (size_t j = 0; j < body.rest_locals.size(); ++j) {
     bool moves = false;
-    for (const auto& f : frames) moves = moves || std::abs(std::abs(glm::dot(f[j], body.rest_locals[j])) - 1.0) > 1e-9;
+    // Compared as directions: float-stored unit quaternions are not unit to double precision.
+    const Q r = glm::normalize(body.rest_locals[j]);
+    for (const auto& f : frames) moves = moves || 1.0 - std::abs(glm::dot(glm::normalize(f[j]), r)) > 1e-12;
     if (!moves) continue;
     Channel c;
     c.node = uint32_t(j);
@@ -394,8 +396,9 @@ AuthoredClip contact_clip(const Body& b, const std::string& name, double key_tim
   out.contact.time = float(key_time);
   for (uint32_t r : a) out.contact.regions_a.push_back(b.regions.regions[r].name);
   for (uint32_t r : c) out.contact.regions_b.push_back(b.regions.regions[r].name);
-  char buf[160];
-  std::snprintf(buf, sizeof buf, " (%s on %s at %.2f s)", names(b, a).c_str(), names(b, c).c_str(), key_time);
+  char buf[200];
+  std::snprintf(buf, sizeof buf, " (%s on %s at %.2f s; first contact at approach %.4f = %.2f %% of the height)",
+                names(b, a).c_str(), names(b, c).c_str(), key_time, parameter, 100.0 * parameter / b.height);
   out.summary = buf;
   return out;
 }

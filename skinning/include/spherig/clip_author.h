@@ -25,8 +25,11 @@ struct AuthoredClip {
   Clip clip;                // rotation channels only (LINEAR), keys at i / fps from 0
   ClipContactNote contact;  // contact.clip empty for walk
   float key_time = -1.0f;   // when the named regions touch; -1 for walk
-  double search_parameter = 0.0;  // the approach parameter at first contact (model units)
-  std::string summary;      // one line for people, e.g. " (left_hand/right_hand at 1.30 s)"
+  // The approach parameter at first contact (model units): clap, the palm point's distance
+  // from the midline; hands_on_hips, the palm point's offset outside the hip point (the
+  // smaller side); cross_arms, half the vertical separation of the wrists.
+  double search_parameter = 0.0;
+  std::string summary;      // for people: " (left_hand on right_hand at 1.30 s; first contact at ...)"
 };
 
 struct ClipAuthorOptions {
