@@ -335,8 +335,7 @@ Result<MakeHumanObj> read_makehuman_obj(const std::string& path) {
       for (int c = 0; c < 3; ++c)
         if (!parse_float(w[size_t(c) + 1], p[c])) return Error{where + ": bad coordinate \"" + std::string(w[size_t(c) + 1]) + "\""};
       obj.positions.push_back(p);
-    } else if (w[0] == "g" || w[0] == "o") {
-      if (w[0] == "o") continue;
+    } else if (w[0] == "g") {
       const std::string name = w.size() > 1 ? std::string(w[1]) : "";
       auto [it, added] = group_index.try_emplace(name, obj.groups.size());
       if (added) obj.groups.push_back({name, {}});
