@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <map>
 #include <set>
 #include <sstream>
@@ -16,6 +17,8 @@
 #include <nlohmann/json.hpp>
 
 #include "skinning/makehuman_data.h"
+#include "spherig/character_gltf_writer.h"
+#include "spherig/gltf_loader.h"
 #include "spherig/mesh_topology.h"
 #include "spherig/pose_sampler.h"
 #include "spherig/skinning.h"
@@ -199,6 +202,27 @@ TEST(MakeHumanImport, JointsSitAtTheMeanOfTheirVertices) {
     const glm::dvec3 at(pose.world[n][3]);
     EXPECT_LT(glm::distance(at, mean), 1e-5) << name;
   }
+}
+
+// Through the .glb: the loaded file's bind mesh is still base.obj's body bit for bit, its rest
+// pose reproduces it, and writing the same import twice gives the same bytes.
+TEST(MakeHumanImport, GlbKeepsTheBindMeshAndIsDeterministic) {
+  REQUIRE_MAKEHUMAN();
+  const Character c = import_classic();
+  const auto dir = test::scratch_dir("makehuman");
+  const std::string a = (dir / "a.glb").string(), b = (dir / "b.glb").string();
+  ASSERT_TRUE(write_character_glb(c, {}, a).ok());
+  ASSERT_TRUE(write_character_glb(import_classic(), {}, b).ok());
+  auto loaded = load_character(a);
+  ASSERT_TRUE(loaded.ok()) << loaded.error().message;
+  EXPECT_EQ(loaded.value().bind_mesh.positions, c.bind_mesh.positions);
+  EXPECT_EQ(loaded.value().bind_mesh.triangles, c.bind_mesh.triangles);
+  EXPECT_LT(rest_pose_error(loaded.value()), 1e-6f * diagonal(c.bind_mesh));
+  auto bytes = [](const std::string& path) {
+    std::ifstream f(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  };
+  EXPECT_EQ(bytes(a), bytes(b));
 }
 
 TEST(MakeHumanImport, ScaleMultipliesEveryPosition) {
