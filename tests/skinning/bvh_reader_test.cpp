@@ -102,6 +102,16 @@ TEST(BvhReader, BadFilesNameTheLine) {
   EXPECT_FALSE(read_bvh(write("empty.bvh", "")).ok());
 }
 
+// Every prefix of a valid file is either read or refused; none crashes (run under ASan in CI).
+TEST(BvhReader, EveryTruncationIsReadOrRefused) {
+  const std::string text = kTwoJoints;
+  const Character c = two_bone_character();
+  for (size_t n = 0; n < text.size(); ++n) {
+    auto b = read_bvh(write("cut.bvh", text.substr(0, n)));
+    if (b.ok()) (void)bvh_clip(b.value(), c, "cut");
+  }
+}
+
 TEST(BvhReader, MakeHumanPosesLoadAsOneFrameClips) {
   if (!test::have_makehuman()) GTEST_SKIP() << "MakeHuman files absent in " << test::makehuman_dir();
   const std::string d = test::makehuman_dir();

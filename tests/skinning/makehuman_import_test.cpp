@@ -337,6 +337,29 @@ TEST(MakeHumanImportErrors, WeightErrorsNameTheKey) {
   EXPECT_NE(c.error().message.find("weights.b"), std::string::npos) << c.error().message;
 }
 
+// Every prefix of valid OBJ, rig and weights files is read or refused; none crashes.
+TEST(MakeHumanImportErrors, EveryTruncationIsReadOrRefused) {
+  const auto dir = test::scratch_dir("makehuman");
+  const std::string obj_text = kTriangleObj;
+  const std::string rig_text = R"({"bones": {"a": {"head": "h", "tail": "t"}, "b": {"head": "t", "tail": "u", "parent": "a",
+      "rotation_plane": "p"}}, "joints": {"h": [0], "t": [1], "u": [2]}, "planes": {"p": ["h", "t", "u"]}})";
+  const std::string mpfb_text = R"({"a": {"head": {"strategy": "MEAN", "vertex_indices": [0, 3]}, "tail": {"strategy": "VERTEX",
+      "vertex_index": 1}, "parent": "", "roll": 0.5}})";
+  const std::string weights_text = R"({"weights": {"b": [[1, 0.25], [2, 0.5]], "a": [[2, 0.5]]}})";
+  auto obj = read_makehuman_obj(write(dir, "tet.obj", obj_text));
+  ASSERT_TRUE(obj.ok());
+  for (size_t n = 0; n < obj_text.size(); ++n) (void)read_makehuman_obj(write(dir, "cut.obj", obj_text.substr(0, n)));
+  for (const std::string* text : {&rig_text, &mpfb_text})
+    for (size_t n = 0; n <= text->size(); ++n) {
+      auto rig = read_makehuman_rig(write(dir, "cut.json", text->substr(0, n)), obj.value());
+      if (!rig.ok()) continue;
+      auto w = read_makehuman_weights(write(dir, "w.json", weights_text));
+      ASSERT_TRUE(w.ok());
+      (void)build_makehuman_character(obj.value(), rig.value(), w.value());
+    }
+  for (size_t n = 0; n < weights_text.size(); ++n) (void)read_makehuman_weights(write(dir, "cut.mhw", weights_text.substr(0, n)));
+}
+
 TEST(MakeHumanImport, TinyRigBuildsAndUnweightedVerticesGoToTheRoot) {
   const auto dir = test::scratch_dir("makehuman");
   auto obj = read_makehuman_obj(write(dir, "tet.obj", kTriangleObj));
