@@ -25,6 +25,10 @@ add_library(spherig_skinning
   src/sphere_file.cpp
   src/self_collision.cpp
   src/gltf_export.cpp
+  src/makehuman_import.cpp
+  src/bvh_reader.cpp
+  src/character_gltf_writer.cpp
+  src/clip_author.cpp
 )
 target_include_directories(spherig_skinning PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)

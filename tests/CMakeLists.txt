@@ -74,6 +74,10 @@ if(SPHERIG_TESTS)
       skinning/self_collision_test.cpp
       skinning/render_character_test.cpp
       skinning/gltf_export_test.cpp
+      skinning/makehuman_import_test.cpp
+      skinning/bvh_reader_test.cpp
+      skinning/character_gltf_writer_test.cpp
+      skinning/clip_author_test.cpp
       support/allocation_counter.cpp
     LIBS spherig_skinning spherig_core nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)
   # The tinygltf-free runtime (rig file, RigInstance, crowds) against the glTF path, on one fit.
@@ -246,6 +250,7 @@ if(SPHERIG_TESTS)
   endforeach()
 
   include(reference/gltf_validator.cmake)
+  include(reference/makehuman_cli.cmake)
 
   # The default character and its generator (examples/make_humanoid).
   # One process: every case reads the same generated character, made once (several seconds).
