@@ -11,6 +11,7 @@ add_executable(spherig
   spherig/cmd_render.cpp
   spherig/cmd_export.cpp
   spherig/sphere_setup.cpp
+  spherig/export_recorder.cpp
   spherig/fit_options.cpp
   spherig/cli_util.cpp
 )

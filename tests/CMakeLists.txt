@@ -191,8 +191,10 @@ if(SPHERIG_TESTS)
   endif()
   # spherig render on the default character: each picture is decoded and checked for its size
   # and content (png_check), the same command twice gives the same bytes, bad options fail
-  # with one line naming the option. Sphere pixels vs projections: skinning/render_character_test.
+  # with one line naming the option. Sphere pixels vs projections: png_check --cameras on each
+  # picture the command writes, skinning/render_character_test on the renderer itself.
   add_executable(png_check examples/png_check.cpp)
+  target_link_libraries(png_check PRIVATE nlohmann_json::nlohmann_json)
   set(render_out "${CMAKE_BINARY_DIR}/render")
   file(MAKE_DIRECTORY "${render_out}")
   set(humanoid "${SPHERIG_DATA_DIR}/humanoid.glb")
@@ -208,7 +210,8 @@ if(SPHERIG_TESTS)
     list(GET parts 0 name)
     list(GET parts 1 args)
     string(REPLACE "," ";" args "${args}")
-    add_test(NAME cli_render_${name} COMMAND spherig render "${humanoid}" ${args} --size 128 -o "${render_out}/${name}.png")
+    add_test(NAME cli_render_${name} COMMAND spherig render "${humanoid}" ${args} --size 128 -o "${render_out}/${name}.png"
+                                             --cameras "${render_out}/${name}.json")
     set_tests_properties(cli_render_${name} PROPERTIES FIXTURES_SETUP render_${name})
   endforeach()
   set_tests_properties(cli_render_spheres_file PROPERTIES FIXTURES_REQUIRED humanoid_spheres)
@@ -218,9 +221,15 @@ if(SPHERIG_TESTS)
     list(GET parts 0 name)
     list(GET parts 1 w)
     list(GET parts 2 h)
-    add_test(NAME cli_render_${name}_png COMMAND png_check "${render_out}/${name}.png" ${w} ${h})
+    add_test(NAME cli_render_${name}_png COMMAND png_check "${render_out}/${name}.png" ${w} ${h}
+                                                   --cameras "${render_out}/${name}.json")
     set_tests_properties(cli_render_${name}_png PROPERTIES FIXTURES_REQUIRED render_${name})
   endforeach()
+  # The sphere check is not vacuous: the front rest picture against the cameras of the side
+  # view at a clip time must fail.
+  add_test(NAME cli_render_wrong_cameras_fail
+           COMMAND png_check "${render_out}/rest.png" 128 128 --cameras "${render_out}/clip.json")
+  set_tests_properties(cli_render_wrong_cameras_fail PROPERTIES WILL_FAIL TRUE FIXTURES_REQUIRED "render_rest;render_clip")
   add_test(NAME cli_render_deterministic
            COMMAND ${CMAKE_COMMAND} -E compare_files "${render_out}/rest.png" "${render_out}/rest_again.png")
   set_tests_properties(cli_render_deterministic PROPERTIES FIXTURES_REQUIRED "render_rest;render_rest_again")

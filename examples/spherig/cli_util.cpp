@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <string_view>
 
 #include <unistd.h>
 
@@ -64,6 +65,11 @@ Result<std::vector<const Clip*>> select_clips(const Character& c, const std::str
   return clips;
 }
 
-bool stderr_is_tty() { return ::isatty(STDERR_FILENO) == 1; }
+bool stderr_is_tty() {
+  // CI runners may attach a pseudo-terminal; their logs still want no progress lines.
+  const char* ci = std::getenv("CI");
+  if (ci != nullptr && *ci != '\0' && std::string_view(ci) != "false" && std::string_view(ci) != "0") return false;
+  return ::isatty(STDERR_FILENO) == 1;
+}
 
 }  // namespace spherig::cli

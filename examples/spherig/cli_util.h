@@ -31,7 +31,8 @@ class Stopwatch {
   double wall0_, cpu0_;
 };
 
-// True when stderr is a terminal (progress is shown only there, never in CI logs).
+// True when stderr is a terminal and CI is unset, empty, "0" or "false" (progress is shown only
+// there, never in CI logs).
 bool stderr_is_tty();
 
 }  // namespace spherig::cli

@@ -11,10 +11,10 @@
 
 #include "cli_util.h"
 #include "commands.h"
+#include "export_recorder.h"
 #include "fit_options.h"
 #include "sphere_setup.h"
 #include "spherig/character_refit.h"
-#include "spherig/gltf_export.h"
 #include "spherig/gltf_loader.h"
 
 namespace spherig::cli {
@@ -49,48 +49,27 @@ int run_export(const ExportCommand& cmd) {
   auto refit = CharacterRefit::create(character, spheres.binding, spheres.sphere_joint, {});
   if (!refit) return fail(refit.error().message);
   CharacterRefit& runtime = refit.value();
-  const size_t n = spheres.sphere_region.size();
 
   // The nodes' own transforms: the refit at the rest pose, in model space like the skinned mesh
   // (binding.rest is in bind space, which differs for e.g. CesiumMan).
-  SphereExport e;
   if (Status s = runtime.update(nullptr, 0.0f); !s) return fail("rest pose: " + s.message());
-  e.rest.assign(runtime.spheres().begin(), runtime.spheres().end());
-  e.colour = spheres.sphere_region;
-  for (uint32_t r : spheres.sphere_region) e.names.push_back(spheres.regions.regions[r].name);
-  std::vector<Contact> scratch;
-  std::vector<RegionPairContact> summary;
-  e.rest_contact.resize(n);
-  if (Status s = contact_flags(spheres, e.rest, scratch, summary, e.rest_contact); !s) return fail("rest: " + s.message());
-  uint32_t contact_frames = 0, frames_total = 0;
+  auto recorder = ExportRecorder::create(std::move(spheres), runtime.spheres());
+  if (!recorder) return fail(recorder.error().message);
+  ExportRecorder& out = recorder.value();
   for (const Clip* clip : clips) {
-    SphereClipTrack t;
-    t.animation = clip->source;
+    out.begin_clip(*clip);
     runtime.reset();
     const uint32_t frames = uint32_t(std::floor(double(clip->duration) * cmd.fps + 1e-6)) + 1;
-    std::vector<uint8_t> flags(n);
     for (uint32_t k = 0; k < frames; ++k) {
       const float time = float(double(clip->start) + double(k) / cmd.fps);
-      if (!t.times.empty() && !(time > t.times.back())) continue;  // rounding: keep times increasing
-      if (Status s = runtime.update(clip, time, TimeWrap::kClamp); !s)
-        return fail(clip->name + " frame " + std::to_string(k) + ": " + s.message());
-      if (Status s = contact_flags(spheres, runtime.spheres(), scratch, summary, flags); !s)
-        return fail(clip->name + " frame " + std::to_string(k) + ": " + s.message());
-      t.times.push_back(time);
-      t.spheres.insert(t.spheres.end(), runtime.spheres().begin(), runtime.spheres().end());
-      t.contact.insert(t.contact.end(), flags.begin(), flags.end());
-      for (uint8_t f : flags)
-        if (f) {
-          ++contact_frames;
-          break;
-        }
+      Status s = runtime.update(clip, time, TimeWrap::kClamp);
+      if (s) s = out.add_frame(time, runtime.spheres());
+      if (!s) return fail(clip->name + " frame " + std::to_string(k) + ": " + s.message());
     }
-    frames_total += uint32_t(t.times.size());
-    e.clips.push_back(std::move(t));
   }
-  if (Status s = export_gltf_with_spheres(cmd.file, e, cmd.output); !s) return fail(s.message());
-  std::printf("wrote %s: %zu spheres, %zu clips, %u frames (%u with contacts) at %.4g fps\n", cmd.output.c_str(), n,
-              clips.size(), frames_total, contact_frames, cmd.fps);
+  if (Status s = out.write(cmd.file, cmd.output); !s) return fail(s.message());
+  std::printf("wrote %s: %u spheres, %u clips, %u frames (%u with contacts) at %.4g fps\n", cmd.output.c_str(),
+              out.sphere_count(), out.clip_count(), out.frame_count(), out.contact_frame_count(), cmd.fps);
   return 0;
 }
 

@@ -1,11 +1,14 @@
 // `spherig play FILE [--clip NAME|all] [--fps 30] [--refit closed|ceres|rigid] [--spheres
-// spheres.json] -o frames.csv [--dump-spheres frames.jsonl]`: fits (or loads) the spheres, plays
+// spheres.json] -o frames.csv [--dump-spheres frames.jsonl] [--export out.glb]`: fits (or loads) the spheres, plays
 // each clip through the per-frame runtime (character_refit.h) and measures every frame with
 // METRICS.md "Under animation": surface samples drawn once on the rest-pose mesh as (triangle,
 // barycentric), re-skinned per frame; D = the rest-pose diagonal. Full-mesh skinning here is for
 // measuring only; the refit itself skins just the bound vertices. Formats: docs/refit.md.
+// --export writes the played frames as an animated glTF through export_recorder.h, the code
+// path of spherig export (docs/render.md).
 #include <memory>
 #include <algorithm>
+#include <optional>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +19,7 @@
 
 #include "cli_util.h"
 #include "commands.h"
+#include "export_recorder.h"
 #include "fit_options.h"
 #include "spherig/character_fit.h"
 #include "spherig/character_refit.h"
@@ -41,6 +45,7 @@ struct PlayCommand {
   uint32_t volume_every = 5;
   std::string output;
   std::string dump;
+  std::string export_path;
   FitArguments fit;
 };
 
@@ -274,17 +279,29 @@ int run_play(const PlayCommand& cmd) {
     refit.set_options(refit_options);
     rows.push_back(row);
   }
+  // --export: the regions and collider of the same spheres (the file is read again; a fit is
+  // deterministic, so fitting again gives the same spheres).
+  std::optional<ExportRecorder> recorder;
+  if (!cmd.export_path.empty()) {
+    auto same = character_spheres(character, cmd.spheres, cmd.fit);
+    if (!same) return fail(same.error().message);
+    auto made_recorder = ExportRecorder::create(std::move(same).value(), refit.spheres());
+    if (!made_recorder) return fail(made_recorder.error().message);
+    recorder.emplace(std::move(made_recorder).value());
+  }
   for (const Clip* clip : clips) {
     clip_first.push_back(rows.size());
     refit.reset();
+    if (recorder) recorder->begin_clip(*clip);
     // Frames at t = start + k / fps, up to the end inclusive (a tolerance keeps a grid point that
     // rounding puts just past the end).
     const uint32_t frames = uint32_t(std::floor(double(clip->duration) * cmd.fps + 1e-6)) + 1;
     for (uint32_t k = 0; k < frames; ++k) {
       const float t = float(double(clip->start) + double(k) / cmd.fps);
       const bool volume = cmd.volume_every > 0 && k % cmd.volume_every == 0;
-      if (Status s = run_frame(*clip, k, t, volume); !s)
-        return fail(clip->name + " frame " + std::to_string(k) + ": " + s.message());
+      Status s = run_frame(*clip, k, t, volume);
+      if (s && recorder) s = recorder->add_frame(t, refit.spheres());
+      if (!s) return fail(clip->name + " frame " + std::to_string(k) + ": " + s.message());
       if (tty) std::fprintf(stderr, "\r%s: frame %u/%u ", clip->name.c_str(), k + 1, frames);
     }
     if (tty) std::fprintf(stderr, "\r%60s\r", "");
@@ -297,6 +314,12 @@ int run_play(const PlayCommand& cmd) {
   std::string problem;
   if (!write_atomically(cmd.output, csv, &problem)) return fail(problem);
   if (!cmd.dump.empty() && !write_atomically(cmd.dump, dump, &problem)) return fail(problem);
+  if (recorder) {
+    if (Status s = recorder->write(cmd.file, cmd.export_path); !s) return fail(s.message());
+    std::printf("wrote %s: %u spheres, %u clips, %u frames (%u with contacts)\n", cmd.export_path.c_str(),
+                recorder->sphere_count(), recorder->clip_count(), recorder->frame_count(),
+                recorder->contact_frame_count());
+  }
 
   const FrameRow& rest = rows[0];
   std::printf("%s: %u spheres, refit %s, D = %.4g (rest pose), %.4g fps; lengths in %% of D\n", cmd.file.c_str(),
@@ -353,6 +376,7 @@ void add_play_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   cmd->add_option("-o,--output", c->output, "per-frame CSV")->required();
   cmd->add_option("--dump-spheres", c->dump, "one JSON line of spheres per frame");
+  cmd->add_option("--export", c->export_path, "the played frames as an animated binary glTF (.glb), as spherig export");
   add_fit_arguments(*cmd, c->fit);
   cmd->callback([c, &exit_code] { exit_code = run_play(*c); });
 }

@@ -5,7 +5,9 @@
 // are refitted by the per-frame runtime (character_refit.h). Spheres are coloured by region,
 // spheres in self-contact (sphere_collider.h, default filter) in magenta, and the METRICS.md
 // surface samples farther than --uncovered % of D outside every sphere drawn as red dots.
-// --sheet and --turntable tile their frames into one PNG grid. Docs: docs/render.md.
+// --sheet and --turntable tile their frames into one PNG grid. --cameras writes, per frame, its
+// tile, camera and spheres with the colours drawn, so a check can project the spheres into the
+// PNG (tests/examples/png_check.cpp). Docs: docs/render.md.
 #include <memory>
 #include <algorithm>
 #include <chrono>
@@ -13,6 +15,8 @@
 #include <cstdio>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "cli_util.h"
 #include "commands.h"
@@ -42,6 +46,7 @@ struct RenderCommand {
   uint32_t turntable = 0;
   double uncovered = 0.5;  // % of D
   std::string output;
+  std::string cameras;
   FitArguments fit;
 };
 
@@ -111,6 +116,19 @@ class Scene {
   }
 
   uint32_t sphere_count() const { return uint32_t(spheres_.sphere_region.size()); }
+
+  // The posed spheres as [x, y, z, radius, r, g, b]: the base colour drawn (0..255, before
+  // shading), contact or region, as scene() last saw them.
+  nlohmann::json drawn_spheres() const {
+    nlohmann::json out = nlohmann::json::array();
+    const std::span<const Sphere> spheres = refit_.spheres();
+    for (size_t k = 0; k < spheres.size(); ++k) {
+      const glm::vec3 c = 255.0f * (contact_flags_[k] ? kContactColour : palette_colour(spheres_.sphere_region[k]));
+      const Sphere& s = spheres[k];
+      out.push_back({s.center.x, s.center.y, s.center.z, s.radius, c.r, c.g, c.b});
+    }
+    return out;
+  }
 
  private:
   const Character& character_;
@@ -204,6 +222,17 @@ int run_render(const RenderCommand& cmd) {
   std::printf("; contact %s, uncovered samples %s\n", hex(kContactColour).c_str(), hex(kPointColour).c_str());
 
   const bool tty = stderr_is_tty();
+  const uint32_t columns = uint32_t(std::ceil(std::sqrt(double(frames.size()))));
+  constexpr uint32_t kGap = 4;  // pixels between tiles
+  auto vec = [](const glm::vec3& v) { return nlohmann::json{v.x, v.y, v.z}; };
+  nlohmann::json cameras = {{"size", cmd.size},
+                            {"translucent", cmd.translucent},
+                            {"mesh_opacity", options.mesh_opacity},
+                            {"samples_per_pixel", cmd.spp},
+                            {"mesh_rgb", vec(255.0f * kMeshColour)},
+                            {"background_rgb", vec(255.0f * options.background)},
+                            {"point_rgb", vec(255.0f * kPointColour)},
+                            {"frames", nlohmann::json::array()}};
   std::vector<Image> images;
   double render_ms = 0.0;
   for (size_t i = 0; i < frames.size(); ++i) {
@@ -218,6 +247,15 @@ int run_render(const RenderCommand& cmd) {
     render_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     if (!image) return fail(image.error().message);
     images.push_back(std::move(image).value());
+    if (!cmd.cameras.empty()) {
+      const bool tiled = frames.size() > 1;
+      cameras["frames"].push_back(
+          {{"x", tiled ? kGap + (i % columns) * (cmd.size + kGap) : 0},
+           {"y", tiled ? kGap + (i / columns) * (cmd.size + kGap) : 0},
+           {"camera", {{"center", vec(camera.center)}, {"forward", vec(camera.forward)}, {"up", vec(camera.up)},
+                       {"half_height", camera.half_height}, {"near_distance", camera.near_distance}}},
+           {"spheres", scene.drawn_spheres()}});
+    }
     std::printf("frame %zu: %s t %.4g yaw %.4g: %u spheres, %u in contact, %u uncovered samples (> %.3g %% of D)\n", i,
                 f.clip ? f.clip->name.c_str() : "rest", double(f.time), double(f.yaw), scene.sphere_count(), contacts,
                 uncovered, cmd.uncovered);
@@ -229,12 +267,13 @@ int run_render(const RenderCommand& cmd) {
   if (images.size() == 1) {
     out = std::move(images[0]);
   } else {
-    const uint32_t columns = uint32_t(std::ceil(std::sqrt(double(images.size()))));
-    auto sheet = tile_images(images, columns, 4, {255, 255, 255});
+    auto sheet = tile_images(images, columns, kGap, {255, 255, 255});
     if (!sheet) return fail(sheet.error().message);
     out = std::move(sheet).value();
   }
   if (Status s = write_png(cmd.output, out); !s) return fail(s.message());
+  std::string problem;
+  if (!cmd.cameras.empty() && !write_atomically(cmd.cameras, cameras.dump() + "\n", &problem)) return fail(problem);
   std::printf("wrote %s (%ux%u, %zu frame%s of %ux%u, %u spp): render %.0f ms per frame\n", cmd.output.c_str(), out.width,
               out.height, images.size(), images.size() == 1 ? "" : "s", cmd.size, cmd.size, cmd.spp,
               render_ms / double(images.size()));
@@ -259,6 +298,7 @@ void add_render_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--uncovered", c->uncovered, "red dots: samples farther than this % of D outside every sphere")
       ->capture_default_str();
   cmd->add_option("-o,--output", c->output, "PNG file")->required();
+  cmd->add_option("--cameras", c->cameras, "JSON: per frame its tile, camera and spheres with the colours drawn");
   add_fit_arguments(*cmd, c->fit);
   cmd->callback([c, &exit_code] { exit_code = run_render(*c); });
 }
