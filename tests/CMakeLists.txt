@@ -248,6 +248,17 @@ if(SPHERIG_TESTS)
 
   include(reference/gltf_validator.cmake)
 
+  # scripts/plot.py on small CSVs cut from real outputs: every figure is a PNG / SVG of the
+  # expected size. Debian's python3-matplotlib lives under /usr/bin/python3; skipped without it.
+  find_program(SPHERIG_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(SPHERIG_SYSTEM_PYTHON)
+    add_test(NAME plot_script
+             COMMAND "${SPHERIG_SYSTEM_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/examples/plot_test.py"
+                     "${PROJECT_SOURCE_DIR}/scripts/plot.py" "${CMAKE_CURRENT_SOURCE_DIR}/examples/plot_inputs"
+                     "${CMAKE_BINARY_DIR}/plot")
+    set_tests_properties(plot_script PROPERTIES SKIP_RETURN_CODE 77)
+  endif()
+
   # The default character and its generator (examples/make_humanoid).
   # One process: every case reads the same generated character, made once (several seconds).
   spherig_test(humanoid_tests ONE_PROCESS

@@ -1,6 +1,8 @@
 // `spherig experiment FILE... -o table.md`: the paper's experiment (its §6: torso, N_s ∈ {1,2,4},
 // M1 / M2 / M1-A, PD 30 %, N_r 80) and the whole body on each character, as a markdown table
 // with the METRICS.md figures, followed by a check of the paper's qualitative findings.
+// --fi-csv writes the seed error f_i of every torso sphere's defining points in ray order (the
+// paper's per-ray plots, its Figures 26-36; scripts/plot.py draws them).
 #include <memory>
 #include <cmath>
 #include <cstdio>
@@ -9,6 +11,8 @@
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "cli_util.h"
 #include "commands.h"
@@ -23,6 +27,7 @@ namespace {
 struct ExperimentCommand {
   std::vector<std::string> files;
   std::string output;
+  std::string fi_csv;
 };
 
 const char* kMethodNames[] = {"M1", "M2", "M1-A"};
@@ -64,6 +69,27 @@ SetStats set_stats(const TriangleMesh& mesh, const SphereSet& set) {
   return s;
 }
 
+// One CSV row per defining point of every sphere: f_i = r - |c - s_i| in % of D, the points in
+// ray order within the sphere's arc (rays that missed are skipped, as in the paper's plots).
+void append_fi_rows(std::string& csv, const std::string& file, uint32_t per_level, const char* method,
+                    const TriangleMesh& mesh, const SphereSet& set, float diag) {
+  std::vector<glm::vec3> pts;
+  std::vector<float> f;
+  char row[96];
+  for (size_t i = 0; i < set.spheres.size(); ++i) {
+    const FittedSphere& fs = set.spheres[i];
+    pts.clear();
+    for (const SurfaceSample& c : set.contacts_of(i)) pts.push_back(contact_point(mesh, c));
+    f.assign(pts.size(), 0.0f);
+    seed_error(fs.sphere, pts, f);
+    for (size_t k = 0; k < f.size(); ++k) {
+      std::snprintf(row, sizeof row, ",%u,%s,%zu,%d,%u,%zu,%.6g\n", per_level, method, i, fs.level, fs.arc, k,
+                    100.0 * double(f[k]) / double(diag));
+      csv += nlohmann::json(file).dump() + row;
+    }
+  }
+}
+
 std::vector<Sphere> plain(const SphereSet& set) {
   std::vector<Sphere> out;
   for (const FittedSphere& s : set.spheres) out.push_back(s.sphere);
@@ -85,6 +111,7 @@ int run_experiment(const ExperimentCommand& cmd) {
   md << "| character | rows below |\n|---|---|\n";
   md.str("");
   Finding m2_smaller, m1a_better, two_beat_one;
+  std::string fi_csv = "character,per_level,method,sphere,level,arc,point,f_percent_d\n";
   for (const std::string& file : cmd.files) {
     auto loaded = load_character(file);
     if (!loaded) {
@@ -135,6 +162,7 @@ int run_experiment(const ExperimentCommand& cmd) {
           const SphereSet& set = fit.value().set;
           const SetStats st = set_stats(mesh, set);
           stats[{int(per_level), m}] = st;
+          if (!cmd.fi_csv.empty()) append_fi_rows(fi_csv, file, per_level, kMethodNames[m], mesh, set, diag);
           std::string coverage = "-", hausdorff = "-", outside = "-";
           if (!set.spheres.empty()) {
             MetricsOptions surface_only;
@@ -220,7 +248,8 @@ int run_experiment(const ExperimentCommand& cmd) {
   finding("Two spheres per level fit the torso better than one (mean f_i)", two_beat_one);
 
   std::string problem;
-  if (!write_atomically(cmd.output, md.str(), &problem)) {
+  if (!write_atomically(cmd.output, md.str(), &problem) ||
+      (!cmd.fi_csv.empty() && !write_atomically(cmd.fi_csv, fi_csv, &problem))) {
     std::fprintf(stderr, "spherig experiment: %s\n", problem.c_str());
     return 1;
   }
@@ -235,6 +264,7 @@ void add_experiment_command(CLI::App& app, int& exit_code) {
   auto c = std::make_shared<ExperimentCommand>();  // owned by the callback below
   cmd->add_option("files", c->files, "glTF 2.0 characters")->required();
   cmd->add_option("-o,--output", c->output, "output markdown file")->required();
+  cmd->add_option("--fi-csv", c->fi_csv, "per-ray seed error f_i of the torso spheres (M1, M2, M1-A; p = 1, 2, 4)");
   cmd->callback([c, &exit_code] { exit_code = run_experiment(*c); });
 }
 
