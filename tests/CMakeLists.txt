@@ -259,6 +259,41 @@ if(SPHERIG_TESTS)
     set_tests_properties(plot_script PROPERTIES SKIP_RETURN_CODE 77)
   endif()
 
+  # The README's first command (scripts/demo.sh, set-up skipped: the binaries are this build's)
+  # into build/demo, then what it wrote: the animated glTF validates (glTF-Validator: zero
+  # errors), every picture has its size and its sphere pixels where its cameras project the
+  # spheres, and report.md links only files that exist. Not under the sanitizers (the same
+  # commands run there one by one above; the whole job would only cost time).
+  find_program(SPHERIG_BASH bash)
+  if(SPHERIG_BASH AND NOT SPHERIG_SANITIZE)
+    set(demo_out "${CMAKE_BINARY_DIR}/demo")
+    add_test(NAME demo_main_job COMMAND "${SPHERIG_BASH}" "${PROJECT_SOURCE_DIR}/scripts/demo.sh")
+    set_tests_properties(demo_main_job PROPERTIES FIXTURES_SETUP demo TIMEOUT 900
+      ENVIRONMENT "SPHERIG_DEMO_SETUP=0;SPHERIG_OUT=${demo_out};SPHERIG_BUILD_DIR=${CMAKE_BINARY_DIR};CI=true")
+    # Sizes: 512² views; a 6-frame sheet in 3 columns and an 8-frame turntable in 3 (256² tiles,
+    # 4-pixel gaps).
+    foreach(check "front|512|512" "side|512|512" "threequarter|512|512" "sheet|784|524" "turntable|784|784")
+      string(REPLACE "|" ";" parts "${check}")
+      list(GET parts 0 name)
+      list(GET parts 1 w)
+      list(GET parts 2 h)
+      add_test(NAME demo_render_${name}
+               COMMAND png_check "${demo_out}/render_${name}.png" ${w} ${h} --cameras "${demo_out}/cameras/render_${name}.json")
+      set_tests_properties(demo_render_${name} PROPERTIES FIXTURES_REQUIRED demo)
+    endforeach()
+    if(SPHERIG_SYSTEM_PYTHON)
+      add_test(NAME demo_report_links
+               COMMAND "${SPHERIG_SYSTEM_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/examples/report_links_test.py"
+                       "${demo_out}/report.md")
+      set_tests_properties(demo_report_links PROPERTIES FIXTURES_REQUIRED demo)
+    endif()
+    if(DEFINED spherig_validator_dir)
+      add_test(NAME gltf_validator_demo
+               COMMAND "${SPHERIG_NODE}" "${spherig_validator_dir}/validate.mjs" "${demo_out}/humanoid_spheres.glb")
+      set_tests_properties(gltf_validator_demo PROPERTIES FIXTURES_REQUIRED "gltf_validator;demo")
+    endif()
+  endif()
+
   # The default character and its generator (examples/make_humanoid).
   # One process: every case reads the same generated character, made once (several seconds).
   spherig_test(humanoid_tests ONE_PROCESS

@@ -250,7 +250,10 @@ int run_render(const RenderCommand& cmd) {
     if (!cmd.cameras.empty()) {
       const bool tiled = frames.size() > 1;
       cameras["frames"].push_back(
-          {{"x", tiled ? kGap + (i % columns) * (cmd.size + kGap) : 0},
+          {{"clip", f.clip ? f.clip->name : std::string("rest")},
+           {"t", f.time},
+           {"yaw", f.yaw},
+           {"x", tiled ? kGap + (i % columns) * (cmd.size + kGap) : 0},
            {"y", tiled ? kGap + (i / columns) * (cmd.size + kGap) : 0},
            {"camera", {{"center", vec(camera.center)}, {"forward", vec(camera.forward)}, {"up", vec(camera.up)},
                        {"half_height", camera.half_height}, {"near_distance", camera.near_distance}}},
