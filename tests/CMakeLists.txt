@@ -286,6 +286,9 @@ if(SPHERIG_TESTS)
                COMMAND "${SPHERIG_SYSTEM_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/examples/report_links_test.py"
                        "${demo_out}/report.md")
       set_tests_properties(demo_report_links PROPERTIES FIXTURES_REQUIRED demo)
+      add_test(NAME demo_experiment_fi_csv
+               COMMAND "${SPHERIG_SYSTEM_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/examples/fi_csv_test.py" "${demo_out}/fi.csv")
+      set_tests_properties(demo_experiment_fi_csv PROPERTIES FIXTURES_REQUIRED demo)
     endif()
     if(DEFINED spherig_validator_dir)
       add_test(NAME gltf_validator_demo
