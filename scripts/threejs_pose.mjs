@@ -48,7 +48,7 @@ function parseArgs(argv) {
 
 // Reads a .glb or .gltf into {json, bin} with every buffer (GLB chunk, data URI, external file)
 // merged into the one binary chunk, so the loader needs neither file system nor fetch.
-function readGltf(file) {
+export function readGltf(file) {
   const data = fs.readFileSync(file);
   let json = null;
   let glbBin = null;
@@ -91,7 +91,7 @@ function readGltf(file) {
 
 // Removes images, textures and texture references (Node has no DOM to decode images; they do
 // not affect positions). Material count is kept so primitives' material indices stay valid.
-function stripTextures(json) {
+export function stripTextures(json) {
   delete json.images;
   delete json.textures;
   delete json.samplers;
@@ -99,7 +99,7 @@ function stripTextures(json) {
 }
 
 // Packs {json, bin} as a GLB ArrayBuffer for GLTFLoader.parse.
-function toGlb(json, bin) {
+export function toGlb(json, bin) {
   const pad = (buf, byte) => Buffer.concat([buf, Buffer.alloc((4 - (buf.length % 4)) % 4, byte)]);
   const jsonChunk = pad(Buffer.from(JSON.stringify(json), 'utf8'), 0x20);
   const header = (len, type) => { const h = Buffer.alloc(8); h.writeUInt32LE(len, 0); h.writeUInt32LE(type, 4); return h; };
@@ -135,7 +135,7 @@ function normalizeRotations(gltf) {
   }
 }
 
-async function importThree(nodeModules) {
+export async function importThree(nodeModules) {
   // Both imports must resolve to the same module URL, or three.js would be loaded twice.
   const root = path.join(nodeModules, 'three');
   if (!fs.existsSync(path.join(root, 'package.json'))) {
@@ -224,7 +224,10 @@ async function main() {
   else process.stdout.write(text);
 }
 
-main().catch((error) => {
-  process.stderr.write(`threejs_pose: ${error.message ?? error}\n`);
-  process.exit(1);
-});
+// Run as a script (not when imported for its helpers, e.g. by threejs_spheres.mjs).
+if (process.argv[1] && import.meta.url === pathToFileURL(path.resolve(process.argv[1])).href) {
+  main().catch((error) => {
+    process.stderr.write(`threejs_pose: ${error.message ?? error}\n`);
+    process.exit(1);
+  });
+}

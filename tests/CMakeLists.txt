@@ -248,6 +248,15 @@ if(SPHERIG_TESTS)
 
   include(reference/gltf_validator.cmake)
 
+  # The exported file played in three.js (GLTFLoader + AnimationMixer, as a viewer does): every
+  # sphere node at every played frame where spherig put the sphere (scripts/threejs_spheres.mjs).
+  if(DEFINED spherig_threejs_dir)
+    add_test(NAME threejs_plays_export_humanoid
+             COMMAND "${SPHERIG_NODE}" "${PROJECT_SOURCE_DIR}/scripts/threejs_spheres.mjs" "${export_out}/play_humanoid.glb"
+                     --dump "${export_out}/play_humanoid.jsonl" --node-modules "${spherig_threejs_dir}/node_modules")
+    set_tests_properties(threejs_plays_export_humanoid PROPERTIES FIXTURES_REQUIRED "threejs;export_play_humanoid")
+  endif()
+
   # scripts/plot.py on small CSVs cut from real outputs: every figure is a PNG / SVG of the
   # expected size. Debian's python3-matplotlib lives under /usr/bin/python3; skipped without it.
   find_program(SPHERIG_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)

@@ -1,17 +1,17 @@
 // `spherig play FILE [--clip NAME|all] [--fps 30] [--refit closed|ceres|rigid] [--spheres
-// spheres.json] -o frames.csv [--dump-spheres frames.jsonl] [--export out.glb]`: fits (or loads) the spheres, plays
+// spheres.json] -o frames.csv [--dump-spheres frames.jsonl]`: fits (or loads) the spheres, plays
 // each clip through the per-frame runtime (character_refit.h) and measures every frame with
 // METRICS.md "Under animation": surface samples drawn once on the rest-pose mesh as (triangle,
 // barycentric), re-skinned per frame; D = the rest-pose diagonal. Full-mesh skinning here is for
 // measuring only; the refit itself skins just the bound vertices. Formats: docs/refit.md.
-// --export writes the played frames as an animated glTF through export_recorder.h, the code
-// path of spherig export (docs/render.md).
+// [--export out.glb] writes the played frames as an animated glTF through export_recorder.h,
+// the code path of spherig export (docs/render.md).
 #include <memory>
 #include <algorithm>
-#include <optional>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,6 +21,7 @@
 #include "commands.h"
 #include "export_recorder.h"
 #include "fit_options.h"
+#include "sphere_setup.h"
 #include "spherig/character_fit.h"
 #include "spherig/character_refit.h"
 #include "spherig/gltf_loader.h"

@@ -24,7 +24,7 @@ endforeach()
 add_test(NAME cli_play_export_humanoid
          COMMAND spherig play "${SPHERIG_DATA_DIR}/humanoid.glb" --fps 10 --volume-every 0
                  --spheres "${CMAKE_BINARY_DIR}/play/humanoid_spheres.json" -o "${export_out}/play_humanoid.csv"
-                 --export "${export_out}/play_humanoid.glb")
+                 --export "${export_out}/play_humanoid.glb" --dump-spheres "${export_out}/play_humanoid.jsonl")
 set_tests_properties(cli_play_export_humanoid PROPERTIES FIXTURES_REQUIRED humanoid_spheres FIXTURES_SETUP export_play_humanoid)
 add_test(NAME cli_play_export_same_as_export
          COMMAND ${CMAKE_COMMAND} -E compare_files "${export_out}/play_humanoid.glb" "${export_out}/humanoid.glb")
