@@ -248,6 +248,14 @@ if(SPHERIG_TESTS)
 
   include(reference/gltf_validator.cmake)
 
+  # spherig play --export into a directory that does not exist: one error line naming the file.
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME cli_play_export_bad_path_one_line
+             COMMAND ${expect_error} no_such_dir -- $<TARGET_FILE:spherig> play ${SPHERIG_DATA_DIR}/humanoid.glb
+                     --clip walk --fps 2 --volume-every 0 -o ${CMAKE_BINARY_DIR}/never.csv
+                     --export ${CMAKE_BINARY_DIR}/no_such_dir/out.glb)
+  endif()
+
   # The exported file played in three.js (GLTFLoader + AnimationMixer, as a viewer does): every
   # sphere node at every played frame where spherig put the sphere (scripts/threejs_spheres.mjs).
   if(DEFINED spherig_threejs_dir)
