@@ -13,6 +13,7 @@ add_executable(spherig
   spherig/cmd_import_makehuman.cpp
   spherig/cmd_author_clips.cpp
   spherig/sphere_setup.cpp
+  spherig/export_recorder.cpp
   spherig/fit_options.cpp
   spherig/cli_util.cpp
 )

@@ -203,8 +203,10 @@ if(SPHERIG_TESTS)
   endif()
   # spherig render on the default character: each picture is decoded and checked for its size
   # and content (png_check), the same command twice gives the same bytes, bad options fail
-  # with one line naming the option. Sphere pixels vs projections: skinning/render_character_test.
+  # with one line naming the option. Sphere pixels vs projections: png_check --cameras on each
+  # picture the command writes, skinning/render_character_test on the renderer itself.
   add_executable(png_check examples/png_check.cpp)
+  target_link_libraries(png_check PRIVATE nlohmann_json::nlohmann_json)
   set(render_out "${CMAKE_BINARY_DIR}/render")
   file(MAKE_DIRECTORY "${render_out}")
   set(humanoid "${SPHERIG_DATA_DIR}/humanoid.glb")
@@ -220,7 +222,8 @@ if(SPHERIG_TESTS)
     list(GET parts 0 name)
     list(GET parts 1 args)
     string(REPLACE "," ";" args "${args}")
-    add_test(NAME cli_render_${name} COMMAND spherig render "${humanoid}" ${args} --size 128 -o "${render_out}/${name}.png")
+    add_test(NAME cli_render_${name} COMMAND spherig render "${humanoid}" ${args} --size 128 -o "${render_out}/${name}.png"
+                                             --cameras "${render_out}/${name}.json")
     set_tests_properties(cli_render_${name} PROPERTIES FIXTURES_SETUP render_${name})
   endforeach()
   set_tests_properties(cli_render_spheres_file PROPERTIES FIXTURES_REQUIRED humanoid_spheres)
@@ -230,9 +233,15 @@ if(SPHERIG_TESTS)
     list(GET parts 0 name)
     list(GET parts 1 w)
     list(GET parts 2 h)
-    add_test(NAME cli_render_${name}_png COMMAND png_check "${render_out}/${name}.png" ${w} ${h})
+    add_test(NAME cli_render_${name}_png COMMAND png_check "${render_out}/${name}.png" ${w} ${h}
+                                                   --cameras "${render_out}/${name}.json")
     set_tests_properties(cli_render_${name}_png PROPERTIES FIXTURES_REQUIRED render_${name})
   endforeach()
+  # The sphere check is not vacuous: the front rest picture against the cameras of the side
+  # view at a clip time must fail.
+  add_test(NAME cli_render_wrong_cameras_fail
+           COMMAND png_check "${render_out}/rest.png" 128 128 --cameras "${render_out}/clip.json")
+  set_tests_properties(cli_render_wrong_cameras_fail PROPERTIES WILL_FAIL TRUE FIXTURES_REQUIRED "render_rest;render_clip")
   add_test(NAME cli_render_deterministic
            COMMAND ${CMAKE_COMMAND} -E compare_files "${render_out}/rest.png" "${render_out}/rest_again.png")
   set_tests_properties(cli_render_deterministic PROPERTIES FIXTURES_REQUIRED "render_rest;render_rest_again")
@@ -251,6 +260,72 @@ if(SPHERIG_TESTS)
 
   include(reference/gltf_validator.cmake)
   include(reference/makehuman_cli.cmake)
+
+  # spherig play --export into a directory that does not exist: one error line naming the file.
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME cli_play_export_bad_path_one_line
+             COMMAND ${expect_error} no_such_dir -- $<TARGET_FILE:spherig> play ${SPHERIG_DATA_DIR}/humanoid.glb
+                     --clip walk --fps 2 --volume-every 0 -o ${CMAKE_BINARY_DIR}/never.csv
+                     --export ${CMAKE_BINARY_DIR}/no_such_dir/out.glb)
+  endif()
+
+  # The exported file played in three.js (GLTFLoader + AnimationMixer, as a viewer does): every
+  # sphere node at every played frame where spherig put the sphere (scripts/threejs_spheres.mjs).
+  if(DEFINED spherig_threejs_dir)
+    add_test(NAME threejs_plays_export_humanoid
+             COMMAND "${SPHERIG_NODE}" "${PROJECT_SOURCE_DIR}/scripts/threejs_spheres.mjs" "${export_out}/play_humanoid.glb"
+                     --dump "${export_out}/play_humanoid.jsonl" --node-modules "${spherig_threejs_dir}/node_modules")
+    set_tests_properties(threejs_plays_export_humanoid PROPERTIES FIXTURES_REQUIRED "threejs;export_play_humanoid")
+  endif()
+
+  # scripts/plot.py on small CSVs cut from real outputs: every figure is a PNG / SVG of the
+  # expected size. Debian's python3-matplotlib lives under /usr/bin/python3; skipped without it.
+  find_program(SPHERIG_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  if(SPHERIG_SYSTEM_PYTHON)
+    add_test(NAME plot_script
+             COMMAND "${SPHERIG_SYSTEM_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/examples/plot_test.py"
+                     "${PROJECT_SOURCE_DIR}/scripts/plot.py" "${CMAKE_CURRENT_SOURCE_DIR}/examples/plot_inputs"
+                     "${CMAKE_BINARY_DIR}/plot")
+    set_tests_properties(plot_script PROPERTIES SKIP_RETURN_CODE 77)
+  endif()
+
+  # The README's first command (scripts/demo.sh, set-up skipped: the binaries are this build's)
+  # into build/demo, then what it wrote: the animated glTF validates (glTF-Validator: zero
+  # errors), every picture has its size and its sphere pixels where its cameras project the
+  # spheres, and report.md links only files that exist. Not under the sanitizers (the same
+  # commands run there one by one above; the whole job would only cost time).
+  find_program(SPHERIG_BASH bash)
+  if(SPHERIG_BASH AND NOT SPHERIG_SANITIZE)
+    set(demo_out "${CMAKE_BINARY_DIR}/demo")
+    add_test(NAME demo_main_job COMMAND "${SPHERIG_BASH}" "${PROJECT_SOURCE_DIR}/scripts/demo.sh")
+    set_tests_properties(demo_main_job PROPERTIES FIXTURES_SETUP demo TIMEOUT 900
+      ENVIRONMENT "SPHERIG_DEMO_SETUP=0;SPHERIG_OUT=${demo_out};SPHERIG_BUILD_DIR=${CMAKE_BINARY_DIR};CI=true")
+    # Sizes: 512² views; a 6-frame sheet in 3 columns and an 8-frame turntable in 3 (256² tiles,
+    # 4-pixel gaps).
+    foreach(check "front|512|512" "side|512|512" "threequarter|512|512" "sheet|784|524" "turntable|784|784")
+      string(REPLACE "|" ";" parts "${check}")
+      list(GET parts 0 name)
+      list(GET parts 1 w)
+      list(GET parts 2 h)
+      add_test(NAME demo_render_${name}
+               COMMAND png_check "${demo_out}/render_${name}.png" ${w} ${h} --cameras "${demo_out}/cameras/render_${name}.json")
+      set_tests_properties(demo_render_${name} PROPERTIES FIXTURES_REQUIRED demo)
+    endforeach()
+    if(SPHERIG_SYSTEM_PYTHON)
+      add_test(NAME demo_report_links
+               COMMAND "${SPHERIG_SYSTEM_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/examples/report_links_test.py"
+                       "${demo_out}/report.md")
+      set_tests_properties(demo_report_links PROPERTIES FIXTURES_REQUIRED demo)
+      add_test(NAME demo_experiment_fi_csv
+               COMMAND "${SPHERIG_SYSTEM_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/examples/fi_csv_test.py" "${demo_out}/fi.csv")
+      set_tests_properties(demo_experiment_fi_csv PROPERTIES FIXTURES_REQUIRED demo)
+    endif()
+    if(DEFINED spherig_validator_dir)
+      add_test(NAME gltf_validator_demo
+               COMMAND "${SPHERIG_NODE}" "${spherig_validator_dir}/validate.mjs" "${demo_out}/humanoid_spheres.glb")
+      set_tests_properties(gltf_validator_demo PROPERTIES FIXTURES_REQUIRED "gltf_validator;demo")
+    endif()
+  endif()
 
   # The default character and its generator (examples/make_humanoid).
   # One process: every case reads the same generated character, made once (several seconds).

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <string_view>
 
 #include <unistd.h>
 
@@ -65,8 +66,10 @@ Result<std::vector<const Clip*>> select_clips(const Character& c, const std::str
 }
 
 bool stderr_is_tty() {
+  // CI runners may attach a pseudo-terminal; their logs still want no progress lines.
   const char* ci = std::getenv("CI");
-  return ::isatty(STDERR_FILENO) == 1 && !(ci != nullptr && std::string(ci) == "true");
+  if (ci != nullptr && *ci != '\0' && std::string_view(ci) != "false" && std::string_view(ci) != "0") return false;
+  return ::isatty(STDERR_FILENO) == 1;
 }
 
 }  // namespace spherig::cli
