@@ -10,6 +10,8 @@ option(SPHERIG_BENCHMARKS "Build the benchmarks" OFF)
 option(SPHERIG_WERROR "Warnings are errors" OFF)
 # Sanitizers, e.g. "address,undefined".
 set(SPHERIG_SANITIZE "" CACHE STRING "Comma-separated -fsanitize= list (e.g. address,undefined)")
+# libFuzzer targets in tests/fuzz (clang only; a build dir of its own, see scripts/fuzz.sh).
+option(SPHERIG_FUZZ "Build the libFuzzer targets (clang)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -28,6 +30,15 @@ if(SPHERIG_SANITIZE)
   add_link_options(-fsanitize=${SPHERIG_SANITIZE})
   # gcc 12 reports false maybe-uninitialized warnings inside OpenMesh/Eigen under sanitizers.
   add_compile_options(-Wno-maybe-uninitialized)
+endif()
+
+if(SPHERIG_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SPHERIG_FUZZ needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++-14)")
+  endif()
+  # Coverage feedback and the sanitizers on every library; the fuzz executables add -fsanitize=fuzzer.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
 endif()
 
 find_package(glm REQUIRED)
@@ -51,4 +62,7 @@ add_subdirectory(examples)
 if(SPHERIG_TESTS OR SPHERIG_BENCHMARKS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(SPHERIG_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -77,6 +77,28 @@ if(SPHERIG_TESTS)
       support/allocation_counter.cpp
     LIBS spherig_skinning spherig_core nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF)
   include(reference/threejs.cmake)
+
+  # Reliability (issue 8, docs/reliability.md): parameters at their limits, bit-identical output
+  # across runs and thread counts, random-rotation stress (fewer frames under the sanitizers).
+  spherig_test(reliability_tests
+    SOURCES
+      skinning/fit_limits_test.cpp
+      skinning/determinism_test.cpp
+      skinning/stress_test.cpp
+    LIBS spherig_skinning spherig_core)
+  if(SPHERIG_SANITIZE)
+    target_compile_definitions(reliability_tests PRIVATE SPHERIG_STRESS_FRAMES=400)
+  endif()
+  # The fuzz targets' own checks replayed (no libFuzzer) over their seeds and every input a
+  # fuzzer failed on (tests/fuzz/regressions/<target>/).
+  foreach(target gltf_loader fit sphere_file)
+    add_executable(fuzz_replay_${target} fuzz/${target}_fuzz.cpp fuzz/replay_main.cpp)
+    target_include_directories(fuzz_replay_${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_link_libraries(fuzz_replay_${target} PRIVATE spherig_skinning spherig_core)
+    add_test(NAME fuzz_replay_${target}
+             COMMAND fuzz_replay_${target} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${target}
+                     ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions/${target})
+  endforeach()
 endif()
 
 if(SPHERIG_BENCHMARKS)
@@ -167,6 +189,36 @@ if(SPHERIG_TESTS)
     add_test(NAME cli_fit_refuses_unknown_region COMMAND ${expect_error} tail -- ${fit} --max-spheres tail=2)
     add_test(NAME cli_fit_missing_file
       COMMAND ${expect_error} no_such.glb -- $<TARGET_FILE:spherig> fit ${CMAKE_BINARY_DIR}/no_such.glb -o ${CMAKE_BINARY_DIR}/never.json)
+    # Limits (issue 8): refused with one line naming the parameter, or fitted.
+    add_test(NAME cli_fit_limit_tiny_delta COMMAND ${expect_error} delta,levels -- ${fit} --delta 1e-7)
+    add_test(NAME cli_fit_limit_nan_delta COMMAND ${expect_error} --delta -- ${fit} --delta nan)
+    add_test(NAME cli_fit_limit_inf_pd COMMAND ${expect_error} --pd -- ${fit} --pd inf)
+    add_test(NAME cli_fit_limit_nan_overhang COMMAND ${expect_error} --max-overhang -- ${fit} --max-overhang nan)
+    add_test(NAME cli_fit_limit_too_many_rays COMMAND ${expect_error} --rays -- ${fit} --rays 70000)
+    add_test(NAME cli_fit_limit_three_rays
+      COMMAND spherig fit ${SPHERIG_DATA_DIR}/humanoid.glb --rays 3 --per-level 1 --no-metrics
+              -o ${CMAKE_BINARY_DIR}/limit_three_rays.json)
+    add_test(NAME cli_fit_limit_budget_of_regions
+      COMMAND spherig fit ${SPHERIG_DATA_DIR}/humanoid.glb --max-spheres 14 --no-metrics
+              -o ${CMAKE_BINARY_DIR}/limit_budget.json)
+    set_tests_properties(cli_fit_limit_budget_of_regions PROPERTIES FIXTURES_SETUP limit_budget)
+    add_test(NAME cli_fit_limit_budget_of_regions_json
+      COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_spheres_json.py
+              ${CMAKE_BINARY_DIR}/limit_budget.json --max-spheres 14)
+    set_tests_properties(cli_fit_limit_budget_of_regions_json PROPERTIES FIXTURES_REQUIRED limit_budget)
+    # The same fit twice gives the same files, byte for byte.
+    file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/deterministic_1 ${CMAKE_BINARY_DIR}/deterministic_2)
+    foreach(run 1 2)
+      add_test(NAME cli_fit_deterministic_run${run}
+        COMMAND spherig fit ${SPHERIG_DATA_DIR}/humanoid.glb --no-metrics -o ${CMAKE_BINARY_DIR}/deterministic_${run}/spheres.json)
+      set_tests_properties(cli_fit_deterministic_run${run} PROPERTIES FIXTURES_SETUP deterministic_${run})
+    endforeach()
+    foreach(ext json sphb)
+      add_test(NAME cli_fit_deterministic_${ext}
+        COMMAND ${CMAKE_COMMAND} -E compare_files ${CMAKE_BINARY_DIR}/deterministic_1/spheres.${ext}
+                ${CMAKE_BINARY_DIR}/deterministic_2/spheres.${ext})
+      set_tests_properties(cli_fit_deterministic_${ext} PROPERTIES FIXTURES_REQUIRED "deterministic_1;deterministic_2")
+    endforeach()
     add_test(NAME cli_info_missing_file_one_line
       COMMAND ${expect_error} no_such.glb -- $<TARGET_FILE:spherig> info ${CMAKE_BINARY_DIR}/no_such.glb)
   endif()

@@ -21,6 +21,9 @@
 namespace spherig {
 namespace {
 
+// Gap-pass samples: 50 000 by default; 10^7 already costs seconds and ~1 GB of scratch.
+constexpr uint32_t kMaxGapSamples = 10'000'000;
+
 // One level's arc spheres with the slots that define them.
 struct LevelSpheres {
   uint32_t level = 0;
@@ -143,8 +146,16 @@ Status validate_body_fit(std::span<const RegionFitSpec> regions, const BodyFitOp
                  std::to_string(regions.size()) + "): every region needs at least one sphere"};
   if (!(options.max_overhang >= 0.0f) || !std::isfinite(options.max_overhang))
     return Error{"max-overhang must be >= 0 (0 = off), got " + std::to_string(options.max_overhang)};
-  if (!(options.coverage_epsilon >= 0.0f) || !(options.coverage_target >= 0.0f && options.coverage_target <= 1.0f))
-    return Error{"coverage target must be in [0, 1] and epsilon >= 0"};
+  if (!(options.coverage_target >= 0.0f && options.coverage_target <= 1.0f))
+    return Error{"coverage target must be in [0, 1], got " + std::to_string(options.coverage_target)};
+  if (!(options.coverage_epsilon >= 0.0f) || !std::isfinite(options.coverage_epsilon))
+    return Error{"coverage epsilon must be finite and >= 0 (a fraction of D), got " +
+                 std::to_string(options.coverage_epsilon)};
+  if (options.gap_samples < 1 || options.gap_samples > kMaxGapSamples)
+    return Error{"gap samples must be in [1, " + std::to_string(kMaxGapSamples) + "], got " +
+                 std::to_string(options.gap_samples)};
+  if (options.build_threads < 1 || options.build_threads > 256)
+    return Error{"build threads must be in [1, 256], got " + std::to_string(options.build_threads)};
   return {};
 }
 
@@ -154,7 +165,7 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
   if (labels.size() != mesh.triangles.size())
     return Error{"fit: " + std::to_string(labels.size()) + " region labels for " +
                  std::to_string(mesh.triangles.size()) + " triangles"};
-  auto caster = RayCaster::create(mesh, labels);
+  auto caster = RayCaster::create(mesh, labels, {.build_threads = options.build_threads});
   if (!caster) return caster.error();
 
   BodyFit fit;

@@ -248,8 +248,10 @@ uint32_t enforce_budget(const CoverageSamples& samples, float epsilon, uint32_t 
     while (budget > 0 && per_region[r] > budget)
       if (!remove_weakest([&](size_t k) { return set.spheres[k].region == r; })) break;
   }
+  // The total budget never takes a region's last sphere (a body part without spheres would never
+  // collide); validate_body_fit refuses totals below the number of regions.
   while (max_spheres > 0 && total > max_spheres)
-    if (!remove_weakest([](size_t) { return true; })) break;
+    if (!remove_weakest([&](size_t k) { return per_region[set.spheres[k].region] > 1; })) break;
   if (removed == 0) return 0;
 
   std::vector<uint32_t> kept;

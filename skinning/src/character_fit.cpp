@@ -55,11 +55,13 @@ Result<CharacterFit> plan_character_fit(const Character& character, const Charac
     if (!known) spec.axis = principal_axis(mesh, region_tris[r], spec.axis.origin - spec.axis.direction);
     out.specs.push_back(spec);
   }
-  for (const auto& [name, budget] : options.region_budgets) {
+  // (Not a structured binding: clang 14, the fuzz build's compiler, cannot capture one.)
+  for (const auto& entry : options.region_budgets) {
+    const std::string& name = entry.first;
     auto it = std::find_if(out.regions.regions.begin(), out.regions.regions.end(),
                            [&](const Region& r) { return r.name == name; });
     if (it == out.regions.regions.end()) return Error{"max-spheres: no region named '" + name + "'"};
-    out.specs[size_t(it - out.regions.regions.begin())].max_spheres = budget;
+    out.specs[size_t(it - out.regions.regions.begin())].max_spheres = entry.second;
   }
   // Regions without triangles need no sphere and count against no budget.
   std::vector<RegionFitSpec> used;

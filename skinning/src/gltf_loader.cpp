@@ -16,6 +16,7 @@
 #include <iterator>
 #include <limits>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -579,7 +580,7 @@ std::string printable(std::string_view text) {
 
 // tinygltf reports a missing external buffer as "File not found : NAME": find which
 // buffers[i] has that uri so the message names the glTF object.
-std::string name_missing_buffer(const std::vector<unsigned char>& text, const std::string& err) {
+std::string name_missing_buffer(std::span<const unsigned char> text, const std::string& err) {
   const std::string prefix = "File not found : ";
   if (err.rfind(prefix, 0) != 0) return err;
   std::string missing = err.substr(prefix.size());
@@ -595,8 +596,8 @@ std::string name_missing_buffer(const std::vector<unsigned char>& text, const st
   return err;
 }
 
-// Opens the file, checks a .glb's container structure before tinygltf sees it, and parses.
-Result<tinygltf::Model> parse_file(const std::string& path) {
+// Reads the whole file.
+Result<std::vector<unsigned char>> read_file_bytes(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec))
     return Error{path + ": " + (std::filesystem::exists(path, ec) ? "not a regular file" : "no such file")};
@@ -604,12 +605,31 @@ Result<tinygltf::Model> parse_file(const std::string& path) {
   if (!in) return Error{path + ": cannot open for reading"};
   std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) return Error{path + ": read error"};
+  return bytes;
+}
+
+// Checks a .glb's container structure before tinygltf sees it, and parses. External buffers
+// are read relative to `base_dir`; with `base_dir` empty (memory input) none is read.
+Result<tinygltf::Model> parse_bytes(std::span<const unsigned char> bytes, const std::string& path,
+                                    const std::string& base_dir) {
   if (bytes.empty()) return Error{path + ": file is empty"};
   if (bytes.size() > std::numeric_limits<unsigned int>::max())
     return Error{path + ": file is too large"};
 
-  std::string base_dir = std::filesystem::absolute(std::filesystem::path(path), ec).parent_path().string();
   tinygltf::TinyGLTF loader;
+  if (base_dir.empty()) {
+    // Memory input: no file system access at all (external URIs then fail as missing).
+    tinygltf::FsCallbacks fs{};
+    fs.FileExists = [](const std::string&, void*) { return false; };
+    fs.ExpandFilePath = [](const std::string& p, void*) { return p; };
+    fs.ReadWholeFile = [](std::vector<unsigned char>*, std::string* err, const std::string& p, void*) {
+      if (err) *err += "external file \"" + p + "\" not readable from memory input\n";
+      return false;
+    };
+    fs.WriteWholeFile = [](std::string*, const std::string&, const std::vector<unsigned char>&, void*) { return false; };
+    fs.user_data = nullptr;
+    loader.SetFsCallbacks(fs);
+  }
   // Images are irrelevant to skinning: skip decoding (and failing on) them.
   loader.SetImageLoader(
       [](tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*,
@@ -654,6 +674,26 @@ Result<tinygltf::Model> parse_file(const std::string& path) {
   for (const std::string& ext : model.extensionsRequired)
     return Error{path + ": extensionsRequired: unsupported extension " + ext};
   return model;
+}
+
+// Opens the file and parses it (external buffers relative to its directory).
+Result<tinygltf::Model> parse_file(const std::string& path) {
+  auto bytes = read_file_bytes(path);
+  if (!bytes) return bytes.error();
+  std::error_code ec;
+  std::string base_dir = std::filesystem::absolute(std::filesystem::path(path), ec).parent_path().string();
+  if (base_dir.empty()) base_dir = ".";
+  return parse_bytes(bytes.value(), path, base_dir);
+}
+
+// The parsed model of a file or of memory input (source.bytes set).
+struct Source {
+  std::string name;
+  std::span<const unsigned char> bytes;
+  bool memory = false;
+};
+Result<tinygltf::Model> parse_source(const Source& source) {
+  return source.memory ? parse_bytes(source.bytes, source.name, "") : parse_file(source.name);
 }
 
 // Builds the skeleton (skin joints + their ancestors, preorder) for `skins`.
@@ -783,8 +823,9 @@ Status read_clips(Reader& r, const std::vector<int32_t>& to_skeleton, std::vecto
   return {};
 }
 
-Result<Character> load_character_unsafe(const std::string& path, const LoadOptions& options) {
-  auto parsed = parse_file(path);
+Result<Character> load_character_unsafe(const Source& source, const LoadOptions& options) {
+  const std::string& path = source.name;
+  auto parsed = parse_source(source);
   if (!parsed) return Error{parsed.error().message};
   Reader r(parsed.value(), path);
   auto graph = build_graph(r, options);
@@ -941,8 +982,9 @@ Result<Character> load_character_unsafe(const std::string& path, const LoadOptio
   return ch;
 }
 
-Result<SceneMeshes> load_scene_meshes_unsafe(const std::string& path, const LoadOptions& options) {
-  auto parsed = parse_file(path);
+Result<SceneMeshes> load_scene_meshes_unsafe(const Source& source, const LoadOptions& options) {
+  const std::string& path = source.name;
+  auto parsed = parse_source(source);
   if (!parsed) return Error{parsed.error().message};
   Reader r(parsed.value(), path);
   auto graph = build_graph(r, options);
@@ -978,27 +1020,37 @@ Result<SceneMeshes> load_scene_meshes_unsafe(const std::string& path, const Load
   return out;
 }
 
-}  // namespace
-
-Result<Character> load_character(const std::string& path, const LoadOptions& options) {
-  // tinygltf and its JSON parser may throw (std::bad_alloc, json errors): stop them here.
+// tinygltf and its JSON parser may throw (std::bad_alloc, json errors): stop them here.
+template <typename T>
+Result<T> guarded(const std::string& name, Result<T> (*load)(const Source&, const LoadOptions&),
+                  const Source& source, const LoadOptions& options) {
   try {
-    return load_character_unsafe(path, options);
+    return load(source, options);
   } catch (const std::exception& e) {
-    return Error{path + ": " + printable(e.what())};
+    return Error{name + ": " + printable(e.what())};
   } catch (...) {
-    return Error{path + ": unknown failure while parsing"};
+    return Error{name + ": unknown failure while parsing"};
   }
 }
 
+}  // namespace
+
+Result<Character> load_character(const std::string& path, const LoadOptions& options) {
+  return guarded<Character>(path, load_character_unsafe, Source{path, {}, false}, options);
+}
+
 Result<SceneMeshes> load_scene_meshes(const std::string& path, const LoadOptions& options) {
-  try {
-    return load_scene_meshes_unsafe(path, options);
-  } catch (const std::exception& e) {
-    return Error{path + ": " + printable(e.what())};
-  } catch (...) {
-    return Error{path + ": unknown failure while parsing"};
-  }
+  return guarded<SceneMeshes>(path, load_scene_meshes_unsafe, Source{path, {}, false}, options);
+}
+
+Result<Character> load_character_from_memory(std::span<const uint8_t> bytes, const std::string& name,
+                                             const LoadOptions& options) {
+  return guarded<Character>(name, load_character_unsafe, Source{name, bytes, true}, options);
+}
+
+Result<SceneMeshes> load_scene_meshes_from_memory(std::span<const uint8_t> bytes, const std::string& name,
+                                                  const LoadOptions& options) {
+  return guarded<SceneMeshes>(name, load_scene_meshes_unsafe, Source{name, bytes, true}, options);
 }
 
 }  // namespace spherig

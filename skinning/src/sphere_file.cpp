@@ -159,6 +159,10 @@ Result<SphereFile> parse_sphere_file(std::string_view text, const std::string& n
     doc = json::parse(text.begin(), text.end());
   } catch (const json::parse_error& e) {
     return Error{name + ": not valid JSON (byte " + std::to_string(e.byte) + ")"};
+  } catch (const json::exception&) {
+    // nlohmann throws out_of_range (406) for a number beyond double even when parsing
+    // otherwise succeeds (found by tests/fuzz/sphere_file_fuzz.cpp).
+    return Error{name + ": not valid JSON (a number is out of the range of double)"};
   }
   if (!doc.is_object()) return Error{name + ": expected a JSON object at the top"};
   Reader rd{name, std::nullopt};

@@ -4,8 +4,10 @@
 #include "spherig/gltf_loader.h"
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -294,6 +296,44 @@ TEST(GltfLoaderBadInput, NotJson) {
   const fs::path dir = scratch_dir("not_json");
   std::ofstream(dir / "x.gltf") << "{ this is not json";
   expect_error(load_character((dir / "x.gltf").string()), "x.gltf", {});
+}
+
+// ---- Loading from memory ----------------------------------------------------------------------
+
+std::vector<uint8_t> file_bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<uint8_t>((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+TEST(GltfLoaderMemory, GivesTheSameCharacterAsTheFile) {
+  const std::string path = std::string(SPHERIG_DATA_DIR) + "/humanoid.glb";
+  auto from_file = load_character(path);
+  auto from_memory = load_character_from_memory(file_bytes(path), "humanoid.glb");
+  ASSERT_TRUE(from_file.ok()) << from_file.error().message;
+  ASSERT_TRUE(from_memory.ok()) << from_memory.error().message;
+  const Character &a = from_file.value(), &b = from_memory.value();
+  ASSERT_EQ(a.vertex_count(), b.vertex_count());
+  EXPECT_EQ(0, std::memcmp(a.bind_mesh.positions.data(), b.bind_mesh.positions.data(),
+                           a.vertex_count() * sizeof(glm::vec3)));
+  EXPECT_EQ(a.bind_mesh.triangles, b.bind_mesh.triangles);
+  EXPECT_EQ(a.joints, b.joints);
+  EXPECT_EQ(a.skeleton.nodes.size(), b.skeleton.nodes.size());
+  EXPECT_EQ(a.clips.size(), b.clips.size());
+  auto scene = load_scene_meshes_from_memory(file_bytes(path), "humanoid.glb");
+  ASSERT_TRUE(scene.ok()) << scene.error().message;
+  EXPECT_EQ(scene.value().mesh.triangles.size(), a.bind_mesh.triangles.size());
+}
+
+TEST(GltfLoaderMemory, NeverReadsExternalFilesAndNamesTheInput) {
+  // The .gltf of the rig points at rig.bin beside it: from memory that buffer must be missing.
+  const fs::path dir = scratch_dir("memory_external");
+  const std::string path = two_joint_rig().write_gltf(dir / "rig.gltf");
+  ASSERT_TRUE(load_character(path).ok());
+  auto r = load_character_from_memory(file_bytes(path), "in-memory.gltf");
+  expect_error(r, "in-memory.gltf", {"rig.bin"});
+  auto glb = load_character_from_memory(two_joint_rig().glb(), "rig.glb");
+  EXPECT_TRUE(glb.ok()) << glb.error().message;
+  expect_error(load_character_from_memory({}, "nothing.glb"), "nothing.glb", {"empty"});
 }
 
 // ---- Debian assimp-testmodels: real broken files --------------------------------------------

@@ -189,6 +189,15 @@ TEST(SphereFile, InvalidJsonAndMissingFilesAreRejected) {
   EXPECT_NE(top.error().message.find("array.json: expected a JSON object"), std::string::npos);
 }
 
+TEST(SphereFile, ANumberBeyondDoubleIsAnErrorNotAnException) {
+  // Found by tests/fuzz/sphere_file_fuzz.cpp: nlohmann's parser threw out_of_range for this.
+  for (const char* text : {"{\"version\": 1, \"diagonal\": 1e999}", "{\"version\": 0.50e5935430526733}"}) {
+    auto r = parse_sphere_file(text, "overflow.json");
+    ASSERT_FALSE(r.ok()) << text;
+    EXPECT_NE(r.error().message.find("overflow.json: not valid JSON"), std::string::npos) << r.error().message;
+  }
+}
+
 TEST(SphereFile, ABindingFromAnotherFitOrCorruptedIsRejected) {
   const Fixture& f = humanoid();
   const fs::path json_path = write_files("mismatch", true);

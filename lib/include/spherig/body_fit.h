@@ -36,6 +36,7 @@ struct BodyFitOptions {
   uint32_t gap_samples = 50000;     // the gap pass's own surface samples
   uint64_t gap_seed = 3;            // their seed (not METRICS.md's 1, so figures stay honest)
   uint32_t min_arc_hits = 3;        // an arc with fewer hits gets no sphere at that level
+  uint32_t build_threads = 1;       // threads for the ray caster's BVH build; results do not depend on it
 };
 
 // What the traversal of one region did.
@@ -64,7 +65,9 @@ struct BodyFit {
 };
 
 // Checks options and specs (ray count, p dividing it, PD range, δ, budgets: the total must
-// allow one sphere per region). The message names the parameter.
+// allow one sphere per region, coverage and gap-sample settings; NaN/Inf refused). The message
+// names the parameter. A δ so small that a region would need more than 2^22 rays is refused
+// by fit_body ("raise delta") before any ray of that region is cast.
 Status validate_body_fit(std::span<const RegionFitSpec> regions, const BodyFitOptions& options);
 
 // Fits `mesh` (one label per triangle). Regions without triangles get no sphere. Output order:

@@ -59,7 +59,8 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
 
 // Removes spheres until every region is within its budget and the total within max_spheres
 // (0 = unlimited), each time the sphere that alone covers the fewest samples (ties: the
-// last one in the set). Returns how many were removed. Order of the rest is kept.
+// last one in the set); the total budget never removes a region's last sphere (so the total
+// can stay above a max_spheres below the number of regions with spheres). Returns how many were removed. Order of the rest is kept.
 uint32_t enforce_budget(const CoverageSamples& samples, float epsilon, uint32_t max_spheres,
                         std::span<const uint32_t> region_budget, SphereSet& set);
 

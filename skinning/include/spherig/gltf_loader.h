@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -49,5 +50,13 @@ struct SceneMeshes {
 // Loads the scene's meshes without skinning. Same validation and error format as
 // load_character, except that a file without skins is fine.
 Result<SceneMeshes> load_scene_meshes(const std::string& path, const LoadOptions& options = {});
+
+// The same two loads from the bytes of a .glb or .gltf held in memory; `name` stands for the
+// file in messages. Nothing is read from disk: a buffer or image with an external URI fails as
+// missing (data: URIs and the GLB BIN chunk work). The bytes need only live during the call.
+Result<Character> load_character_from_memory(std::span<const uint8_t> bytes, const std::string& name,
+                                             const LoadOptions& options = {});
+Result<SceneMeshes> load_scene_meshes_from_memory(std::span<const uint8_t> bytes, const std::string& name,
+                                                  const LoadOptions& options = {});
 
 }  // namespace spherig
