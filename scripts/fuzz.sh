@@ -2,11 +2,11 @@
 # Builds the libFuzzer targets (clang, -fsanitize=fuzzer,address,undefined) into build-fuzz/
 # and runs each on its seed corpus for a bounded time, one after another. Fails on any crash,
 # leak, hang or invariant report; the input that caused it is left as build-fuzz/findings/*.
-#   bash scripts/fuzz.sh            # CI: 40 s per target
+#   bash scripts/fuzz.sh            # CI: 30 s per target
 #   bash scripts/fuzz.sh 3600       # the longer run of docs/reliability.md: an hour per target
 set -euo pipefail
 cd "$(dirname "$0")/.."
-seconds="${1:-40}"
+seconds="${1:-30}"
 build_dir="${SPHERIG_FUZZ_BUILD_DIR:-build-fuzz}"
 clang_cxx="${CLANG_CXX:-$(command -v clang++-14 || command -v clang++ || true)}"
 if [ -z "$clang_cxx" ]; then

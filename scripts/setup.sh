@@ -7,7 +7,8 @@ cd "$(dirname "$0")/.."
 packages=(build-essential cmake ninja-build pkg-config
   libceres-dev libopenmesh-dev libglm-dev libtinygltf-dev libembree-dev libtbb-dev
   libgtest-dev libbenchmark-dev nlohmann-json3-dev libcli11-dev libstb-dev libcgal-dev
-  assimp-testmodels)
+  assimp-testmodels
+  clang-14 libfuzzer-14-dev)  # the last two: scripts/fuzz.sh
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -34,3 +34,9 @@ target_link_libraries(exact_contact_benchmark PRIVATE spherig_core benchmark::be
 add_executable(render_benchmark render_benchmark.cpp)
 target_link_libraries(render_benchmark PRIVATE spherig_skinning spherig_core benchmark::benchmark)
 target_compile_definitions(render_benchmark PRIVATE SPHERIG_DATA_DIR="${SPHERIG_DATA_DIR}")
+
+# Time per frame (refit + sphere self-collision) of random joint rotations vs the clip frames.
+add_executable(stress_benchmark stress_benchmark.cpp)
+target_include_directories(stress_benchmark PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(stress_benchmark PRIVATE spherig_skinning spherig_core benchmark::benchmark)
+target_compile_definitions(stress_benchmark PRIVATE SPHERIG_DATA_DIR="${SPHERIG_DATA_DIR}")

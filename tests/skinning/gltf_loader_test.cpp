@@ -3,6 +3,7 @@
 // file and the glTF object, never a crash (this file also runs under ASan in CI).
 #include "spherig/gltf_loader.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -16,6 +17,7 @@
 #include "support/scratch_dir.h"
 
 #include "skinning/gltf_builder.h"
+#include "spherig/character_fit.h"
 #include "spherig/pose_sampler.h"
 #include "spherig/random.h"
 #include "spherig/skinning.h"
@@ -296,6 +298,93 @@ TEST(GltfLoaderBadInput, NotJson) {
   const fs::path dir = scratch_dir("not_json");
   std::ofstream(dir / "x.gltf") << "{ this is not json";
   expect_error(load_character((dir / "x.gltf").string()), "x.gltf", {});
+}
+
+// ---- Edge cases: a clear error or a valid character that fits -------------------------------
+
+// A loaded character is valid (indices in range, finite) and fit_character gives finite spheres
+// or a clear error; a failed load names the file.
+void expect_error_or_valid(const Result<Character>& r, const std::string& file) {
+  if (!r.ok()) {
+    EXPECT_NE(r.error().message.find(file), std::string::npos) << r.error().message;
+    return;
+  }
+  const Character& c = r.value();
+  for (const glm::uvec3& t : c.bind_mesh.triangles) ASSERT_LT(std::max({t.x, t.y, t.z}), c.vertex_count());
+  for (const glm::vec3& p : c.bind_mesh.positions) ASSERT_TRUE(std::isfinite(p.x + p.y + p.z));
+  auto fit = fit_character(c, CharacterFitOptions{});
+  if (!fit.ok()) {
+    EXPECT_FALSE(fit.error().message.empty());
+    return;
+  }
+  for (const FittedSphere& s : fit.value().body.set.spheres) {
+    EXPECT_TRUE(std::isfinite(s.sphere.radius) && s.sphere.radius >= 0.0f);
+    EXPECT_TRUE(std::isfinite(s.sphere.center.x + s.sphere.center.y + s.sphere.center.z));
+  }
+}
+
+TEST(GltfLoaderEdgeCases, HugeAccessorCountIsRefusedWithoutAllocatingIt) {
+  GltfBuilder b = two_joint_rig();
+  b.j["accessors"][0]["count"] = 2000000000;
+  expect_error(load_built(b, "huge"), "huge.gltf", {"accessors[0]"});
+}
+
+TEST(GltfLoaderEdgeCases, EmptyIndexListSingleTriangleAndOneJointSkeleton) {
+  GltfBuilder empty = two_joint_rig();
+  empty.j["accessors"][3]["count"] = 0;
+  expect_error_or_valid(load_built(empty, "empty_indices"), "empty_indices.gltf");
+
+  GltfBuilder one = two_joint_rig();
+  one.j["accessors"][3]["bufferView"] = one.add_view(std::vector<uint16_t>{0, 1, 3});
+  one.j["accessors"][3]["count"] = 3;
+  auto single = load_built(one, "single_triangle");
+  ASSERT_TRUE(single.ok()) << single.error().message;
+  EXPECT_EQ(single.value().bind_mesh.triangles.size(), 1u);
+  expect_error_or_valid(single, "single_triangle.gltf");
+
+  GltfBuilder joint = two_joint_rig();
+  joint.j["skins"][0]["joints"] = {1};
+  joint.j["accessors"][4]["count"] = 1;
+  joint.j["accessors"][1]["bufferView"] = joint.add_view(std::vector<uint16_t>(16, 0));
+  auto rigid = load_built(joint, "one_joint");
+  ASSERT_TRUE(rigid.ok()) << rigid.error().message;
+  EXPECT_EQ(rigid.value().slots.size(), 1u);
+  expect_error_or_valid(rigid, "one_joint.gltf");
+}
+
+TEST(GltfLoaderEdgeCases, ZeroLengthAndMillionKeyClipsSampleToUnitRotations) {
+  GltfBuilder zero = two_joint_rig();
+  zero.j["accessors"][5]["count"] = 1;
+  zero.j["accessors"][6]["count"] = 1;
+  auto z = load_built(zero, "zero_clip");
+  ASSERT_TRUE(z.ok()) << z.error().message;
+  ASSERT_EQ(z.value().clips.size(), 1u);
+  EXPECT_EQ(z.value().clips[0].duration, 0.0f);
+
+  GltfBuilder long_clip = two_joint_rig();
+  constexpr int kKeys = 1000000;
+  std::vector<float> times(kKeys), rotations(4 * size_t(kKeys));
+  Random random(5);
+  for (int k = 0; k < kKeys; ++k) {
+    times[size_t(k)] = float(k) / 30.0f;
+    const float a = float(random.uniform()) * 6.2831853f;
+    rotations[4 * size_t(k) + 2] = std::sin(0.5f * a);
+    rotations[4 * size_t(k) + 3] = std::cos(0.5f * a);
+  }
+  long_clip.j["accessors"][5] = {{"bufferView", long_clip.add_view(times)}, {"componentType", kF32},
+                                 {"type", "SCALAR"}, {"count", kKeys}};
+  long_clip.j["accessors"][6] = {{"bufferView", long_clip.add_view(rotations)}, {"componentType", kF32},
+                                 {"type", "VEC4"}, {"count", kKeys}};
+  auto l = load_built(long_clip, "million_keys");
+  ASSERT_TRUE(l.ok()) << l.error().message;
+  for (const Result<Character>* r : {&z, &l}) {
+    const Character& c = r->value();
+    Pose pose = make_pose(c);
+    for (float t : {-1.0f, 0.0f, 1234.567f, 33333.3f, 1e9f}) {
+      sample_pose(c, &c.clips[0], t, TimeWrap::kLoop, pose);
+      for (const Transform& x : pose.local) EXPECT_NEAR(glm::length(x.rotation), 1.0f, 1e-5f) << t;
+    }
+  }
 }
 
 // ---- Loading from memory ----------------------------------------------------------------------
