@@ -29,9 +29,12 @@ for target in gltf_loader fit sphere_file; do
   work="$build_dir/corpus/$target"
   mkdir -p "$work"
   seeds=(tests/fuzz/corpus/$target)
+  # The fit input is at most 393 bytes (tests/fuzz/fit_input.h): allow all of it from the start.
+  limits=(-max_len=65536)
+  [ "$target" = fit ] && limits=(-max_len=400 -len_control=0)
   echo "spherig fuzz: $target for ${seconds}s"
   if ! "$build_dir/tests/fuzz/fuzz_$target" "$work" "${seeds[@]}" -max_total_time="$seconds" \
-      -timeout=10 -rss_limit_mb=2048 -max_len=65536 -print_final_stats=1 \
+      -timeout=10 -rss_limit_mb=2048 "${limits[@]}" -print_final_stats=1 \
       -artifact_prefix="$build_dir/findings/$target-" 2>"$build_dir/fuzz_$target.log"; then
     status=1
     echo "spherig fuzz: $target FAILED, see $build_dir/fuzz_$target.log and $build_dir/findings/" >&2

@@ -2,9 +2,10 @@
 // (tests/skinning/stress_poses.h, far outside natural limits) next to the frames of its four
 // clips at 30 fps. A frame is the per-frame runtime: refit (closed form or Ceres) and the
 // sphere self-collision query. Prints mean and max frame time of each side and their ratios;
-// the claim is that random poses stay within a small factor of the clips (bounded time).
+// the claim is that random poses stay within a small factor of the clips (bounded time). Frames
+// are timed in thread CPU time, so that preemption on a loaded machine does not count as work.
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -62,6 +63,12 @@ Fixture& fixture() {
   return *f;
 }
 
+double thread_cpu_us() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) * 1e6 + double(t.tv_nsec) * 1e-3;
+}
+
 struct Figures {
   double mean_us = 0.0, max_us = 0.0;
   size_t frames = 0;
@@ -84,21 +91,21 @@ void BM_Frames(benchmark::State& state, RefitMode mode, bool random) {
   if (!refit || !collision) return state.SkipWithError("setup failed");
   const auto& frames = random ? f.random_frames : f.clip_frames;
   const size_t count = mode == RefitMode::kCeres ? std::min<size_t>(frames.size(), 200) : frames.size();
-  using Clock = std::chrono::steady_clock;
   double total = 0.0, worst = 0.0;
   size_t timed = 0;
   for (auto _ : state) {
-    const auto start = Clock::now();
+    double iteration = 0.0;
     for (size_t k = 0; k < count; ++k) {
-      const auto t0 = Clock::now();
+      const double t0 = thread_cpu_us();
       if (!refit.value().update(frames[k]).ok() || !collision.value().query_spheres(refit.value().spheres()).ok())
         return state.SkipWithError("frame failed");
-      const double us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
-      total += us;
+      const double us = thread_cpu_us() - t0;
+      iteration += us;
       worst = std::max(worst, us);
       ++timed;
     }
-    state.SetIterationTime(std::chrono::duration<double>(Clock::now() - start).count());
+    total += iteration;
+    state.SetIterationTime(iteration * 1e-6);
   }
   state.counters["mean_us"] = total / double(timed);
   state.counters["max_us"] = worst;
@@ -119,7 +126,7 @@ int main(int argc, char** argv) {
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();
-  std::printf("\nframe = refit + sphere self-collision query, data/humanoid.glb, single thread\n");
+  std::printf("\nframe = refit + sphere self-collision query, data/humanoid.glb, single thread, thread CPU time\n");
   std::printf("%-8s %22s %22s %16s\n", "refit", "clips mean / max us", "random mean / max us", "random/clips");
   for (const char* mode : {"closed", "ceres"}) {
     const auto c = figures().find(std::string(mode) + "_clips"), r = figures().find(std::string(mode) + "_random");
