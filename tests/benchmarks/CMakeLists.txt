@@ -39,3 +39,9 @@ target_compile_definitions(render_benchmark PRIVATE SPHERIG_DATA_DIR="${SPHERIG_
 add_executable(crowd_benchmark crowd_benchmark.cpp)
 target_link_libraries(crowd_benchmark PRIVATE spherig_skinning spherig_runtime spherig_core benchmark::benchmark)
 target_compile_definitions(crowd_benchmark PRIVATE SPHERIG_DATA_DIR="${SPHERIG_DATA_DIR}")
+
+# Time per frame (refit + sphere self-collision) of random joint rotations vs the clip frames.
+add_executable(stress_benchmark stress_benchmark.cpp)
+target_include_directories(stress_benchmark PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(stress_benchmark PRIVATE spherig_skinning spherig_core benchmark::benchmark)
+target_compile_definitions(stress_benchmark PRIVATE SPHERIG_DATA_DIR="${SPHERIG_DATA_DIR}")

@@ -47,6 +47,7 @@ struct BodyFitOptions {
   // Called with the share of the fit done, in [0, 1], rising, from the calling thread (e.g. a
   // progress bar); empty = none. It must not touch the fit's inputs.
   std::function<void(double)> progress;
+  uint32_t build_threads = 1;       // threads for the ray caster's BVH build; results do not depend on it
 };
 
 // What the traversal of one region did.
@@ -77,7 +78,9 @@ struct BodyFit {
 };
 
 // Checks options and specs (ray count, p dividing it, PD range, δ, budgets: the total must
-// allow one sphere per region). The message names the parameter.
+// allow one sphere per region, coverage and gap-sample settings; NaN/Inf refused). The message
+// names the parameter. A δ so small that a region would need more than 2^22 rays is refused
+// by fit_body ("raise delta") before any ray of that region is cast.
 Status validate_body_fit(std::span<const RegionFitSpec> regions, const BodyFitOptions& options);
 
 // Fits `mesh` (one label per triangle). Regions without triangles get no sphere. Output order:
