@@ -35,9 +35,11 @@ struct PlayCommand {
   double fps = 30.0;
   std::string refit = "closed";
   std::string spheres;
-  uint32_t ceres_iterations = 10;
+  uint32_t ceres_iterations = 5;
   double time_cap_ms = 0.0;
   double smoothness = 0.0;
+  double anchor = -1.0;  // < 0: RefineOptions' default
+  std::vector<uint32_t> bind_points;  // empty: the file's binding (or BindOptions' default)
   uint32_t volume_every = 5;
   std::string output;
   std::string dump;
@@ -202,17 +204,31 @@ int run_play(const PlayCommand& cmd) {
   // Spheres and binding: loaded from spherig fit's files, or fitted now.
   SphereBinding binding;
   std::vector<uint32_t> sphere_joint;
+  BindOptions bind_options;
+  if (!cmd.bind_points.empty()) {
+    if (cmd.bind_points.size() < 2) return fail("--bind-points: expected LEVEL,GAP[,SNAP[,WELZL]] (0,0 = every contact)");
+    bind_options.level_points = cmd.bind_points[0];
+    bind_options.gap_points = cmd.bind_points[1];
+    const bool every = bind_options.level_points == 0 && bind_options.gap_points == 0;
+    bind_options.snap_to_vertices = cmd.bind_points.size() > 2 ? cmd.bind_points[2] != 0 : !every;
+    bind_options.min_ball_per_frame = cmd.bind_points.size() > 3 ? cmd.bind_points[3] != 0 : every;
+  }
   if (!cmd.spheres.empty()) {
     auto s = load_spheres(cmd.spheres, character);
     if (!s) return fail(s.error().message);
     binding = std::move(s.value().binding);
     sphere_joint = std::move(s.value().sphere_joint);
+    if (!cmd.bind_points.empty()) {
+      auto b = bind_spheres(character.bind_mesh, s.value().file.set, bind_options);
+      if (!b) return fail(cmd.spheres + ": " + b.error().message);
+      binding = std::move(b).value();
+    }
   } else {
     auto options = parse_fit_arguments(cmd.fit);
     if (!options) return fail(options.error().message);
     auto fitted = fit_character(character, options.value());
     if (!fitted) return fail(cmd.file + ": " + fitted.error().message);
-    auto b = bind_spheres(character.bind_mesh, fitted.value().body.set);
+    auto b = bind_spheres(character.bind_mesh, fitted.value().body.set, bind_options);
     if (!b) return fail(cmd.file + ": " + b.error().message);
     binding = std::move(b).value();
     sphere_joint = fitted.value().sphere_joint;
@@ -229,6 +245,7 @@ int run_play(const PlayCommand& cmd) {
   refit_options.refine.max_iterations = cmd.ceres_iterations;
   refit_options.refine.time_cap_ms = cmd.time_cap_ms;
   refit_options.refine.smoothness = cmd.smoothness;
+  if (cmd.anchor >= 0.0) refit_options.refine.anchor = cmd.anchor;
   refit_options.refine.diagonal = diagonal;
   const uint32_t sphere_count = binding.sphere_count();
   auto made = CharacterRefit::create(character, std::move(binding), sphere_joint, refit_options);
@@ -349,6 +366,12 @@ void add_play_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--time-cap-ms", c->time_cap_ms, "Ceres time per frame; 0 = no cap (deterministic)")
       ->capture_default_str();
   cmd->add_option("--smoothness", c->smoothness, "Ceres smoothness weight to the previous frame")->capture_default_str();
+  cmd->add_option("--ceres-anchor", c->anchor, "Ceres weight pulling the centre to the closed form (default: RefineOptions)");
+  cmd->add_option("--bind-points", c->bind_points,
+                  "LEVEL,GAP[,SNAP[,WELZL]]: defining points bound per level / gap sphere (0 = all), snapped to "
+                  "vertices (1/0), M2 by Welzl per frame (1/0); 0,0 = the every-contact binding; rebinds the file's spheres")
+      ->delimiter(',')
+      ->expected(2, 4);
   cmd->add_option("--volume-every", c->volume_every, "outside volume on every k-th frame (0 = never)")
       ->capture_default_str();
   cmd->add_option("-o,--output", c->output, "per-frame CSV")->required();

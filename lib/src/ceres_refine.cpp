@@ -21,8 +21,6 @@ using glm::dvec3;
 
 // The containment band as a share of the containment bound.
 constexpr double kBandShare = 0.5;
-// The first stage's share of the containment weight.
-constexpr double kSoftStart = 0.01;
 
 // Per-point residuals f_i and w_c max(0, tau - f_i), then 4 smoothness residuals. The band
 // tau > 0 makes the points on the closed-form sphere (f = 0, its support) active from the first
@@ -32,13 +30,14 @@ struct SphereCost {
   enum { NUM_RESIDUALS = Eigen::Dynamic, NUM_PARAMETERS = 4 };
 
   std::span<const glm::vec3> points;
+  std::span<const float> slack;  // per point, model units
   dvec3 origin{0.0};     // closed-form centre
   double inv_scale = 1;  // 1 / D
-  double wc = 0.0, ws = 0.0;
+  double wc = 0.0, ws = 0.0, wa = 0.0;
   double tau = 0.0;  // containment band, solver units
   double prev[4] = {0, 0, 0, 0};  // previous sphere in solver coordinates
 
-  int NumResiduals() const { return int(2 * points.size() + 4); }
+  int NumResiduals() const { return int(2 * points.size() + 7); }
 
   bool operator()(const double* x, double* res, double* jac) const {
     const int n = int(points.size()), m = NumResiduals();
@@ -46,7 +45,7 @@ struct SphereCost {
       const dvec3 d = (dvec3(points[i]) - origin) * inv_scale;
       const double dx = x[0] - d.x, dy = x[1] - d.y, dz = x[2] - d.z;
       const double dist = std::sqrt(dx * dx + dy * dy + dz * dz);
-      const double f = x[3] - dist;
+      const double f = x[3] + double(slack[i]) * inv_scale - dist;
       res[i] = f;
       const bool outside = f < tau;
       res[n + i] = outside ? wc * (tau - f) : 0.0;
@@ -65,6 +64,11 @@ struct SphereCost {
       res[2 * n + p] = ws * (x[p] - prev[p]);
       if (jac)
         for (int q = 0; q < 4; ++q) jac[2 * n + p + q * m] = p == q ? ws : 0.0;
+    }
+    for (int p = 0; p < 3; ++p) {
+      res[2 * n + 4 + p] = wa * x[p];  // the origin is the closed-form centre
+      if (jac)
+        for (int q = 0; q < 4; ++q) jac[2 * n + 4 + p + q * m] = p == q ? wa : 0.0;
     }
     return true;
   }
@@ -122,6 +126,8 @@ Status SphereRefiner::refine(const SphereBinding& binding, std::span<const glm::
 
     SphereCost cost;
     cost.points = points.subspan(binding.first_point(k), binding.point_count(k));
+    cost.slack = std::span<const float>(binding.point_slack).subspan(binding.first_point(k), binding.point_count(k));
+    cost.wa = options.anchor;
     cost.origin = dvec3(start_sphere.center);
     cost.inv_scale = inv_scale;
     cost.wc = options.containment_weight;
@@ -138,10 +144,7 @@ Status SphereRefiner::refine(const SphereBinding& binding, std::span<const glm::
     solver.options.parameter_tolerance = 1e-9;
     solver.options.function_tolerance = 1e-14;
     Solver::Parameters x(0.0, 0.0, 0.0, double(start_sphere.radius) * inv_scale);
-    // Continuation: a soft penalty first finds the valley fast, the full weight then closes it.
-    cost.wc = options.containment_weight * kSoftStart;
-    solver.Solve(cost, &x);
-    cost.wc = options.containment_weight;
+    // One stage at the full weight: the closed form already contains every point (f_i >= 0).
     const auto& summary = solver.Solve(cost, &x);
     if (!x.allFinite()) continue;
 
@@ -149,10 +152,12 @@ Status SphereRefiner::refine(const SphereBinding& binding, std::span<const glm::
     s.center = glm::vec3(cost.origin + dvec3(x[0], x[1], x[2]) * diag);
     const dvec3 c(s.center);
     double far = 0.0;
-    for (const glm::vec3& p : cost.points) far = std::max(far, glm::distance(c, dvec3(p)));
+    for (size_t i = 0; i < cost.points.size(); ++i)
+      far = std::max(far, glm::distance(c, dvec3(cost.points[i])) - double(cost.slack[i]));
     const double r = std::max(0.0, x[3] * diag);
     if (far - r > bound || !std::isfinite(far)) continue;  // the penalty did not hold the points
     s.radius = round_up(std::max(r, far));
+    if (s.radius > start_sphere.radius) continue;  // never inflate: the closed form stands
     out[k] = s;
     status[k] = summary.status == Solver::HIT_MAX_ITERATIONS ? RefineStatus::kCapped : RefineStatus::kConverged;
   }

@@ -23,7 +23,7 @@ using glm::dvec3;
 
 // Eigenvalues below this share of the largest count as zero when solving for affine weights
 // (coplanar ring points): the centre's component off their affine hull goes to the offset.
-constexpr double kAffineEigenFloor = 1e-9;
+constexpr double kAffineEigenFloor = 1e-2;
 // Float nudges tried per coordinate to make the bind-pose refit bit-exact.
 constexpr int kNudges = 8;
 
@@ -102,7 +102,7 @@ class Reader {
 constexpr uint8_t kMagic[4] = {'S', 'P', 'H', 'B'};
 constexpr size_t kHeaderBytes = 4 + 4 * 5;  // magic, version, vertices, points, spheres, max_points
 constexpr size_t kPointBytes = 12 + 12 + 4 + 4;
-constexpr size_t kSphereBytes = 4 + 1 + 12 + 4 + 4 + 16;  // offset, rule, offset, depth, margin, rest
+constexpr size_t kSphereBytes = 4 + 1 + 12 + 12 + 4 + 4 + 16;  // offset, rule, offset, residual, depth, margin, rest
 
 uint64_t fnv1a(std::span<const uint8_t> b) {
   uint64_t h = 0xCBF29CE484222325ull;
@@ -110,9 +110,76 @@ uint64_t fnv1a(std::span<const uint8_t> b) {
   return h;
 }
 
+// One bound point before slots are assigned: its three vertex ids and weights.
+struct BoundPoint {
+  glm::uvec3 corners;
+  glm::vec3 weights;
+};
+
+// The points of one sphere the binding keeps (BindOptions): the first, then farthest-point
+// sampling over the candidates (snapped corners or whole contacts), duplicates dropped.
+void select_points(const TriangleMesh& mesh, std::span<const SurfaceSample> contacts, const Sphere& rest,
+                   bool gap, const BindOptions& options, std::vector<BoundPoint>& out) {
+  const auto& pos = mesh.positions;
+  auto whole = [&](const SurfaceSample& s) {
+    const float u = s.barycentric.x, v = s.barycentric.y;
+    return BoundPoint{mesh.triangles[s.triangle], {1.0f - u - v, u, v}};
+  };
+  auto where = [&](const BoundPoint& p) {
+    return p.weights.x * pos[p.corners.x] + p.weights.y * pos[p.corners.y] + p.weights.z * pos[p.corners.z];
+  };
+  const uint32_t limit = gap ? options.gap_points : options.level_points;
+  const size_t n = contacts.size();
+  if (limit == 0 || (limit >= n && !options.snap_to_vertices)) {
+    for (const SurfaceSample& s : contacts) out.push_back(whole(s));
+    return;
+  }
+  // The first point: the touched sample of a gap sphere, else the contact farthest from the centre.
+  size_t first = 0;
+  if (!gap) {
+    double best = -1.0;
+    for (size_t i = 0; i < n; ++i) {
+      const double d = glm::distance(dvec3(where(whole(contacts[i]))), dvec3(rest.center));
+      if (d > best) best = d, first = i;
+    }
+  }
+  std::vector<BoundPoint> candidates;
+  candidates.reserve(n);
+  for (size_t i = 0; i < n; ++i) {
+    if (i == first) continue;
+    BoundPoint p = whole(contacts[i]);
+    if (options.snap_to_vertices) {
+      const int corner = p.weights.x >= p.weights.y && p.weights.x >= p.weights.z ? 0 : p.weights.y >= p.weights.z ? 1 : 2;
+      const uint32_t v = p.corners[corner];
+      p = {{v, v, v}, {1.0f, 0.0f, 0.0f}};
+      bool seen = false;
+      for (const BoundPoint& q : candidates) seen = seen || q.corners.x == v;
+      if (seen) continue;
+    }
+    candidates.push_back(p);
+  }
+  const size_t base = out.size();
+  out.push_back(whole(contacts[first]));
+  std::vector<double> gap_to_kept(candidates.size(), std::numeric_limits<double>::infinity());
+  std::vector<bool> taken(candidates.size(), false);
+  while (out.size() - base < limit && out.size() - base < candidates.size() + 1) {
+    const dvec3 last(where(out.back()));
+    size_t pick = candidates.size();
+    double best = -1.0;
+    for (size_t i = 0; i < candidates.size(); ++i) {
+      if (taken[i]) continue;
+      gap_to_kept[i] = std::min(gap_to_kept[i], glm::distance(dvec3(where(candidates[i])), last));
+      if (gap_to_kept[i] > best) best = gap_to_kept[i], pick = i;
+    }
+    if (pick == candidates.size() || !(best > 0.0)) break;  // the rest coincide with kept points
+    taken[pick] = true;
+    out.push_back(candidates[pick]);
+  }
+}
+
 }  // namespace
 
-Result<SphereBinding> bind_spheres(const TriangleMesh& bind_mesh, const SphereSet& set) {
+Result<SphereBinding> bind_spheres(const TriangleMesh& bind_mesh, const SphereSet& set, const BindOptions& options) {
   const auto& tris = bind_mesh.triangles;
   const auto& pos = bind_mesh.positions;
   SphereBinding b;
@@ -133,12 +200,20 @@ Result<SphereBinding> bind_spheres(const TriangleMesh& bind_mesh, const SphereSe
           return Error{"bind: triangles[" + std::to_string(s.triangle) + "]: vertex " + std::to_string(t[j]) +
                        " >= " + std::to_string(pos.size())};
         if (!finite(pos[t[j]])) return Error{"bind: positions[" + std::to_string(t[j]) + "] is not finite"};
-        b.vertices.push_back(t[j]);
       }
       if (!std::isfinite(s.barycentric.x) || !std::isfinite(s.barycentric.y))
         return Error{"bind: " + sphere_name(k) + ": non-finite barycentric"};
     }
   }
+  std::vector<BoundPoint> kept;
+  std::vector<uint32_t> kept_offsets{0};
+  for (size_t k = 0; k < set.spheres.size(); ++k) {
+    const FittedSphere& fs = set.spheres[k];
+    select_points(bind_mesh, set.contacts_of(k), fs.sphere, fs.level == kGapLevel, options, kept);
+    kept_offsets.push_back(uint32_t(kept.size()));
+  }
+  for (const BoundPoint& p : kept)
+    for (int j = 0; j < 3; ++j) b.vertices.push_back(p.corners[j]);
   std::sort(b.vertices.begin(), b.vertices.end());
   b.vertices.erase(std::unique(b.vertices.begin(), b.vertices.end()), b.vertices.end());
   auto slot = [&](uint32_t v) {
@@ -150,16 +225,15 @@ Result<SphereBinding> bind_spheres(const TriangleMesh& bind_mesh, const SphereSe
   b.sphere_offsets.push_back(0);
   for (size_t k = 0; k < spheres; ++k) {
     const FittedSphere& fs = set.spheres[k];
-    for (const SurfaceSample& s : set.contacts_of(k)) {
-      const glm::uvec3 t = tris[s.triangle];
-      const float u = s.barycentric.x, v = s.barycentric.y;
+    for (uint32_t i = kept_offsets[k]; i < kept_offsets[k + 1]; ++i) {
+      const glm::uvec3 t = kept[i].corners;
       b.point_slots.push_back({slot(t.x), slot(t.y), slot(t.z)});
-      b.point_weights.push_back({1.0f - u - v, u, v});
+      b.point_weights.push_back(kept[i].weights);
     }
     b.sphere_offsets.push_back(uint32_t(b.point_slots.size()));
-    b.max_points = std::max(b.max_points, fs.contact_count);
+    b.max_points = std::max(b.max_points, kept_offsets[k + 1] - kept_offsets[k]);
     b.rules.push_back(fs.level == kGapLevel       ? CentreRule::kTangent
-                      : fs.method == FitMethod::kM2 ? CentreRule::kMinBall
+                      : fs.method == FitMethod::kM2 ? (options.min_ball_per_frame ? CentreRule::kMinBall : CentreRule::kAffine)
                       : fs.method == FitMethod::kM1A ? CentreRule::kAffine
                                                      : CentreRule::kMean);
     b.depths.push_back(fs.level == kGapLevel ? fs.sphere.radius : 0.0f);
@@ -168,6 +242,7 @@ Result<SphereBinding> bind_spheres(const TriangleMesh& bind_mesh, const SphereSe
   b.point_centre_weights.assign(b.point_count(), 0.0f);
   b.point_slack.assign(b.point_count(), 0.0f);
   b.centre_offsets.assign(spheres, glm::vec3(0.0f));
+  b.centre_residuals.assign(spheres, glm::vec3(0.0f));
   b.margins.assign(spheres, 0.0f);
 
   // The rest relation, from the bind-pose points.
@@ -196,19 +271,22 @@ Result<SphereBinding> bind_spheres(const TriangleMesh& bind_mesh, const SphereSe
     const glm::dmat3 frame = detail::offset_frame(b, k, skinned);
     const dvec3 offset = glm::transpose(frame) * (dvec3(rest.center) - rule);
     b.centre_offsets[k] = glm::vec3(offset);
-    // Nudge each offset coordinate by ulps until the rounded centre is the rest centre.
+    // Make the rounded centre the rest centre: the offset turns with the frame, so its ulps move
+    // the centre off the float grid; a bind-space residual, nudged per axis, takes the rest.
+    b.centre_residuals[k] = glm::vec3(dvec3(rest.center) - (rule + frame * dvec3(b.centre_offsets[k])));
     for (int axis = 0; axis < 3; ++axis) {
       for (int step = 0; step < kNudges; ++step) {
         const float got = detail::offset_centre(b, k, rule, frame)[axis], want = rest.center[axis];
         if (got == want) break;
-        float& o = b.centre_offsets[k][axis];
+        float& o = b.centre_residuals[k][axis];
         o = std::nextafter(o, got < want ? std::numeric_limits<float>::infinity()
                                          : -std::numeric_limits<float>::infinity());
       }
     }
     const glm::vec3 centre = detail::offset_centre(b, k, rule, frame);
-    if (b.rules[k] == CentreRule::kTangent) {
-      // Covered samples may lie up to epsilon outside the medial ball: keep that overhang.
+    {
+      // Points may lie outside the rest sphere (a gap sphere's covered samples by up to epsilon,
+      // snapped vertices, trimmed spheres): keep that overhang as their slack.
       for (uint32_t i = 0; i < count; ++i) {
         const double over = glm::distance(dvec3(centre), dvec3(points[i])) - double(rest.radius);
         float s = float(std::max(0.0, over));
@@ -225,7 +303,7 @@ Result<SphereBinding> bind_spheres(const TriangleMesh& bind_mesh, const SphereSe
       if (got > rest.radius && m == 0.0f) break;  // a point outside the rest sphere: contain it
       m = std::max(0.0f, std::nextafter(m, got < rest.radius ? std::numeric_limits<float>::infinity() : 0.0f));
     }
-    if (!finite(b.centre_offsets[k]) || !std::isfinite(m))
+    if (!finite(b.centre_offsets[k]) || !finite(b.centre_residuals[k]) || !std::isfinite(m))
       return Error{"bind: " + sphere_name(k) + ": non-finite rest relation"};
   }
   return b;
@@ -235,7 +313,8 @@ Status validate_binding(const SphereBinding& b) {
   const size_t spheres = b.rules.size(), points = b.point_slots.size(), vertices = b.vertices.size();
   if (b.point_weights.size() != points || b.point_centre_weights.size() != points || b.point_slack.size() != points)
     return Error{"binding: per-point arrays differ in size"};
-  if (b.sphere_offsets.size() != spheres + 1 || b.centre_offsets.size() != spheres || b.depths.size() != spheres ||
+  if (b.sphere_offsets.size() != spheres + 1 || b.centre_offsets.size() != spheres ||
+      b.centre_residuals.size() != spheres || b.depths.size() != spheres ||
       b.margins.size() != spheres || b.rest.size() != spheres)
     return Error{"binding: per-sphere arrays differ in size"};
   for (size_t j = 1; j < vertices; ++j)
@@ -249,7 +328,7 @@ Status validate_binding(const SphereBinding& b) {
     most = std::max(most, b.sphere_offsets[k + 1] - b.sphere_offsets[k]);
     if (uint8_t(b.rules[k]) > uint8_t(CentreRule::kTangent))
       return Error{"binding: " + sphere_name(k) + ": unknown centre rule " + std::to_string(int(b.rules[k]))};
-    if (!finite(b.centre_offsets[k]) || !std::isfinite(b.depths[k]) || !(b.margins[k] >= 0.0f) ||
+    if (!finite(b.centre_offsets[k]) || !finite(b.centre_residuals[k]) || !std::isfinite(b.depths[k]) || !(b.margins[k] >= 0.0f) ||
         !std::isfinite(b.margins[k]) || !finite(b.rest[k].center) || !(b.rest[k].radius >= 0.0f) ||
         !std::isfinite(b.rest[k].radius))
       return Error{"binding: " + sphere_name(k) + ": non-finite or negative value"};
@@ -284,6 +363,7 @@ std::vector<uint8_t> serialize_binding(const SphereBinding& b) {
   for (uint32_t v : b.sphere_offsets) w.u32(v);
   for (CentreRule r : b.rules) w.u8(uint8_t(r));
   for (const glm::vec3& v : b.centre_offsets) w.vec3(v);
+  for (const glm::vec3& v : b.centre_residuals) w.vec3(v);
   for (float v : b.depths) w.f32(v);
   for (float v : b.margins) w.f32(v);
   for (const Sphere& s : b.rest) w.vec3(s.center), w.f32(s.radius);
@@ -298,7 +378,7 @@ Result<SphereBinding> deserialize_binding(std::span<const uint8_t> bytes) {
   const uint32_t version = r.u32();
   if (version != kBindingFormatVersion)
     return Error{"binding blob: format version " + std::to_string(version) + ", this build reads " +
-                 std::to_string(kBindingFormatVersion)};
+                 std::to_string(kBindingFormatVersion) + " (re-run spherig fit to rewrite the .sphb)"};
   const uint64_t vertices = r.u32(), points = r.u32(), spheres = r.u32();
   SphereBinding b;
   b.max_points = r.u32();
@@ -328,6 +408,8 @@ Result<SphereBinding> deserialize_binding(std::span<const uint8_t> bytes) {
   for (auto& v : b.rules) v = CentreRule(r.u8());
   b.centre_offsets.resize(spheres);
   for (auto& v : b.centre_offsets) v = r.vec3();
+  b.centre_residuals.resize(spheres);
+  for (auto& v : b.centre_residuals) v = r.vec3();
   b.depths.resize(spheres);
   for (auto& v : b.depths) v = r.f32();
   b.margins.resize(spheres);

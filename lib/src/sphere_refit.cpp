@@ -70,7 +70,7 @@ glm::dmat3 offset_frame(const SphereBinding& binding, uint32_t k, std::span<cons
 }
 
 glm::vec3 offset_centre(const SphereBinding& binding, uint32_t k, const dvec3& rule, const glm::dmat3& frame) {
-  const dvec3 c = rule + frame * dvec3(binding.centre_offsets[k]);
+  const dvec3 c = rule + frame * dvec3(binding.centre_offsets[k]) + dvec3(binding.centre_residuals[k]);
   // volatile: keep the float round trip (see float_sphere.cpp).
   volatile float x = float(c.x), y = float(c.y), z = float(c.z);
   return {x, y, z};

@@ -28,8 +28,8 @@ constexpr uint32_t kFrames = 30;
 struct Fixture {
   Character character;
   std::vector<std::vector<glm::mat4>> frames;  // skinning matrices per frame
-  std::unique_ptr<CharacterRefit> closed, ceres, rigid;
-  uint32_t spheres = 0, bound_vertices = 0, points = 0;
+  std::unique_ptr<CharacterRefit> closed, ceres, rigid, closed_all;  // closed_all: every contact bound
+  uint32_t spheres = 0, bound_vertices = 0, points = 0, all_vertices = 0, all_points = 0;
   std::string problem;
 };
 
@@ -68,6 +68,16 @@ Fixture& fixture(const std::string& name) {
     if (!r) return f.problem = r.error().message, f;
     *out = std::make_unique<CharacterRefit>(std::move(r).value());
   }
+  {
+    // The binding of session 1, for the before/after ratio: every contact, whole triangles.
+    auto all = bind_spheres(f.character.bind_mesh, fit.value().body.set, BindOptions{0, 0, false, true});
+    if (!all) return f.problem = all.error().message, f;
+    auto r = CharacterRefit::create(f.character, std::move(all).value(), fit.value().sphere_joint, CharacterRefitOptions{});
+    if (!r) return f.problem = r.error().message, f;
+    f.closed_all = std::make_unique<CharacterRefit>(std::move(r).value());
+    f.all_vertices = uint32_t(f.closed_all->binding().vertices.size());
+    f.all_points = f.closed_all->binding().point_count();
+  }
   f.spheres = f.closed->binding().sphere_count();
   f.bound_vertices = uint32_t(f.closed->binding().vertices.size());
   f.points = f.closed->binding().point_count();
@@ -87,10 +97,13 @@ void BM_FullLbs(benchmark::State& state, const char* name) {
   }
 }
 
-void BM_Update(benchmark::State& state, const char* name, RefitMode mode) {
+void BM_Update(benchmark::State& state, const char* name, RefitMode mode, bool all = false) {
   Fixture& f = fixture(name);
   if (!f.problem.empty()) return state.SkipWithError(f.problem.c_str());
-  CharacterRefit& refit = mode == RefitMode::kClosed ? *f.closed : mode == RefitMode::kCeres ? *f.ceres : *f.rigid;
+  CharacterRefit& refit = all ? *f.closed_all
+                          : mode == RefitMode::kClosed ? *f.closed
+                          : mode == RefitMode::kCeres  ? *f.ceres
+                                                       : *f.rigid;
   uint32_t k = 0;
   for (auto _ : state) {
     if (!refit.update(f.frames[k]).ok()) return state.SkipWithError("update failed");
@@ -103,6 +116,7 @@ void BM_Update(benchmark::State& state, const char* name, RefitMode mode) {
 #define SPHERIG_CHARACTER(name)                                                                 \
   BENCHMARK_CAPTURE(BM_FullLbs, name, #name)->Unit(benchmark::kMicrosecond);                    \
   BENCHMARK_CAPTURE(BM_Update, name##_closed, #name, RefitMode::kClosed)->Unit(benchmark::kMicrosecond); \
+  BENCHMARK_CAPTURE(BM_Update, name##_closed_all_contacts, #name, RefitMode::kClosed, true)->Unit(benchmark::kMicrosecond); \
   BENCHMARK_CAPTURE(BM_Update, name##_ceres, #name, RefitMode::kCeres)->Unit(benchmark::kMicrosecond);   \
   BENCHMARK_CAPTURE(BM_Update, name##_rigid, #name, RefitMode::kRigid)->Unit(benchmark::kMicrosecond);
 
@@ -115,20 +129,23 @@ class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& run : runs)
-      if (!run.error_occurred) times_[run.benchmark_name()] = run.GetAdjustedRealTime();
+      if (!run.error_occurred) times_[run.benchmark_name()] = run.GetAdjustedCPUTime();  // CPU time: the machine is shared
     ConsoleReporter::ReportRuns(runs);
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
-    std::printf("\nper frame, microseconds; ratios measured in this run (single thread)\n");
+    std::printf("\nper frame, CPU microseconds; ratios measured in this run (single thread)\n");
     for (const auto& [name, path] : files()) {
       const double lbs = times_["BM_FullLbs/" + name], closed = times_["BM_Update/" + name + "_closed"],
-                   ceres = times_["BM_Update/" + name + "_ceres"], rigid = times_["BM_Update/" + name + "_rigid"];
+                   ceres = times_["BM_Update/" + name + "_ceres"], rigid = times_["BM_Update/" + name + "_rigid"],
+                   all = times_["BM_Update/" + name + "_closed_all_contacts"];
       if (lbs <= 0 || closed <= 0) continue;
       const Fixture& f = fixture(name);
       std::printf("%s: %u vertices, %u spheres, %u bound vertices (%.1f %%), %u defining points\n", name.c_str(),
                   f.character.vertex_count(), f.spheres, f.bound_vertices,
                   100.0 * f.bound_vertices / f.character.vertex_count(), f.points);
+      std::printf("  binding of every contact (session 1): %u bound vertices (%.1f %%), %u points: closed %.1f = %.3f of full LBS\n",
+                  f.all_vertices, 100.0 * f.all_vertices / f.character.vertex_count(), f.all_points, all, all / lbs);
       std::printf("  full LBS %.1f, closed %.1f, ceres %.1f, rigid %.2f\n", lbs, closed, ceres, rigid);
       std::printf("  closed / full LBS = %.3f (goal <= 0.1)   ceres / full LBS = %.2f (goal <= 5)   rigid / closed = %.3f\n",
                   closed / lbs, ceres / lbs, rigid / closed);

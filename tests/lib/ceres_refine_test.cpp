@@ -43,7 +43,7 @@ double mean_f(const SphereBinding& b, const Frame& f, std::span<const Sphere> s,
 
 TEST(CeresRefine, LowersMeanSeedErrorAndKeepsEveryPointInside) {
   const auto ch = test::bound_character(40, 20, 31);
-  const auto b = bind_spheres(ch.mesh, ch.set).value();
+  const auto b = bind_spheres(ch.mesh, ch.set, kEveryContact).value();
   RefitBuffers buffers(b);
   SphereRefiner refiner(b);
   Random rng(1);
@@ -54,7 +54,7 @@ TEST(CeresRefine, LowersMeanSeedErrorAndKeepsEveryPointInside) {
   for (int frame = 0; frame < 5; ++frame) {
     const Frame f = noisy_frame(ch, b, buffers, rng);
     ASSERT_TRUE(refiner.refine(b, f.points, f.closed, {}, options, out, status).ok());
-    EXPECT_LT(mean_f(b, f, out, true), 0.9 * mean_f(b, f, f.closed, true)) << "frame " << frame;
+    EXPECT_LT(mean_f(b, f, out, true), 0.95 * mean_f(b, f, f.closed, true)) << "frame " << frame;
     uint32_t refined = 0;
     for (uint32_t k = 0; k < b.sphere_count(); ++k) {
       refined += status[k] != RefineStatus::kClosedFormKept;
@@ -64,10 +64,14 @@ TEST(CeresRefine, LowersMeanSeedErrorAndKeepsEveryPointInside) {
       }
       for (uint32_t i = b.first_point(k); i < b.first_point(k) + b.point_count(k); ++i)
         EXPECT_LE(glm::distance(glm::dvec3(out[k].center), glm::dvec3(f.points[i])), double(out[k].radius)) << k;
+      EXPECT_LE(out[k].radius, f.closed[k].radius) << k;  // refinement never inflates a sphere
+      // The anchor keeps the centre near the closed form's (within its radius).
+      EXPECT_LE(glm::distance(out[k].center, f.closed[k].center), f.closed[k].radius) << k;
     }
-    // Of the 30 level spheres (the 10 gap spheres are copied) nearly all are refined; a sphere
-    // whose penalty let a point sink past the bound keeps its closed form.
-    EXPECT_GE(refined, 27u);
+    // Of the 30 level spheres (the 10 gap spheres are copied) most are refined; a sphere whose
+    // refinement would grow it, or whose penalty let a point sink past the bound, keeps its
+    // closed form.
+    EXPECT_GE(refined, 15u);
   }
 }
 
@@ -83,6 +87,7 @@ TEST(CeresRefine, SmoothnessPullsTowardsThePreviousSphere) {
   b.sphere_offsets = {0, 1};
   b.rules = {CentreRule::kMean};
   b.centre_offsets = {glm::vec3(0)};
+  b.centre_residuals = {glm::vec3(0)};
   b.depths = {0};
   b.margins = {0.5f};
   b.rest = {Sphere{glm::vec3(0), 0.5f}};
@@ -95,6 +100,7 @@ TEST(CeresRefine, SmoothnessPullsTowardsThePreviousSphere) {
   RefineOptions options;
   options.diagonal = 1.0f;
   options.max_iterations = 50;
+  options.anchor = 0.0;  // the closed forms below have no anchor term
   std::vector<Sphere> out(1);
   std::vector<RefineStatus> status(1);
   // Without smoothness: r shrinks to the distance of the point (f = 0), centre stays.
@@ -114,7 +120,7 @@ TEST(CeresRefine, SmoothnessPullsTowardsThePreviousSphere) {
 
 TEST(CeresRefine, ZeroIterationsOrAnExpiredTimeCapKeepTheClosedForm) {
   const auto ch = test::bound_character(20, 20, 32);
-  const auto b = bind_spheres(ch.mesh, ch.set).value();
+  const auto b = bind_spheres(ch.mesh, ch.set, kEveryContact).value();
   RefitBuffers buffers(b);
   SphereRefiner refiner(b);
   Random rng(2);
@@ -145,7 +151,7 @@ TEST(CeresRefine, ZeroIterationsOrAnExpiredTimeCapKeepTheClosedForm) {
 
 TEST(CeresRefine, SameInputSameBitsAndOutMayAliasClosed) {
   const auto ch = test::bound_character(20, 20, 33);
-  const auto b = bind_spheres(ch.mesh, ch.set).value();
+  const auto b = bind_spheres(ch.mesh, ch.set, kEveryContact).value();
   RefitBuffers buffers(b);
   Random rng(3);
   Frame f = noisy_frame(ch, b, buffers, rng);
@@ -165,7 +171,7 @@ TEST(CeresRefine, SameInputSameBitsAndOutMayAliasClosed) {
 
 TEST(CeresRefine, RejectsBadOptionsAndSizes) {
   const auto ch = test::bound_character(4, 6, 34);
-  const auto b = bind_spheres(ch.mesh, ch.set).value();
+  const auto b = bind_spheres(ch.mesh, ch.set, kEveryContact).value();
   RefitBuffers buffers(b);
   Random rng(4);
   const Frame f = noisy_frame(ch, b, buffers, rng);

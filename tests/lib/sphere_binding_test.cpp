@@ -21,9 +21,11 @@ std::vector<Sphere> refit_at_bind(const SphereBinding& b, const TriangleMesh& me
   return out;
 }
 
-TEST(SphereBinding, BindPoseRefitReproducesTheRestSpheresBitExact) {
+class SphereBindingOptions : public ::testing::TestWithParam<BindOptions> {};
+
+TEST_P(SphereBindingOptions, BindPoseRefitReproducesTheRestSpheresBitExact) {
   const auto ch = test::bound_character(40, 20, 11);
-  auto b = bind_spheres(ch.mesh, ch.set);
+  auto b = bind_spheres(ch.mesh, ch.set, GetParam());
   ASSERT_TRUE(b.ok()) << b.error().message;
   const auto out = refit_at_bind(b.value(), ch.mesh);
   uint32_t exact = 0;
@@ -38,9 +40,55 @@ TEST(SphereBinding, BindPoseRefitReproducesTheRestSpheresBitExact) {
   EXPECT_EQ(exact, out.size()) << exact << " of " << out.size() << " bit-exact";
 }
 
+INSTANTIATE_TEST_SUITE_P(EveryContactAndReduced, SphereBindingOptions,
+                         ::testing::Values(kEveryContact, BindOptions{}, BindOptions{3, 1, true, false},
+                                           BindOptions{4, 3, false, true}));
+
+TEST(SphereBinding, ReducedBindingKeepsFewSpreadPointsSnappedToCorners) {
+  const auto ch = test::bound_character(40, 20, 11);
+  const BindOptions options;  // the default: 6 per level sphere, 2 per gap sphere, snapped
+  const auto b = bind_spheres(ch.mesh, ch.set, options).value();
+  const auto every = bind_spheres(ch.mesh, ch.set, kEveryContact).value();
+  EXPECT_LT(b.vertices.size() * 2, every.vertices.size());
+  for (uint32_t k = 0; k < b.sphere_count(); ++k) {
+    const bool gap = ch.set.spheres[k].level == kGapLevel;
+    EXPECT_LE(b.point_count(k), gap ? options.gap_points : options.level_points) << k;
+    EXPECT_GE(b.point_count(k), 2u) << k;
+    // M2 follows the affine rule; the others keep theirs.
+    if (ch.set.spheres[k].method == FitMethod::kM2 && !gap) {
+      EXPECT_EQ(b.rules[k], CentreRule::kAffine) << k;
+    }
+    // The first point is a whole contact (a gap sphere's: its touched sample).
+    const uint32_t first = b.first_point(k);
+    const auto contacts = ch.set.contacts_of(k);
+    bool found = false;
+    for (const SurfaceSample& s : contacts) {
+      const glm::uvec3 t = ch.mesh.triangles[s.triangle];
+      found = found || (b.vertices[b.point_slots[first].x] == t.x && b.vertices[b.point_slots[first].y] == t.y &&
+                        b.vertices[b.point_slots[first].z] == t.z && b.point_weights[first].y == s.barycentric.x);
+    }
+    EXPECT_TRUE(found) << k;
+    if (gap) {
+      EXPECT_EQ(b.point_weights[first].y, contacts[0].barycentric.x) << k;
+    }
+    // The others: distinct corners of the sphere's contact triangles, weight 1.
+    for (uint32_t i = first + 1; i < first + b.point_count(k); ++i) {
+      EXPECT_EQ(b.point_slots[i].x, b.point_slots[i].y);
+      EXPECT_EQ(b.point_slots[i].x, b.point_slots[i].z);
+      EXPECT_EQ(b.point_weights[i], glm::vec3(1, 0, 0));
+      const uint32_t v = b.vertices[b.point_slots[i].x];
+      bool corner = false;
+      for (const SurfaceSample& s : contacts)
+        for (int j = 0; j < 3; ++j) corner = corner || ch.mesh.triangles[s.triangle][j] == v;
+      EXPECT_TRUE(corner) << k;
+      for (uint32_t j = first + 1; j < i; ++j) EXPECT_NE(b.point_slots[j].x, b.point_slots[i].x) << k;
+    }
+  }
+}
+
 TEST(SphereBinding, RulesFollowTheMethodsAndGapSpheresAreTangent) {
   const auto ch = test::bound_character(8, 12, 5);
-  auto b = bind_spheres(ch.mesh, ch.set).value();
+  auto b = bind_spheres(ch.mesh, ch.set, kEveryContact).value();
   const CentreRule want[4] = {CentreRule::kMean, CentreRule::kMinBall, CentreRule::kAffine, CentreRule::kTangent};
   for (uint32_t k = 0; k < b.sphere_count(); ++k) {
     EXPECT_EQ(b.rules[k], want[k % 4]) << k;
@@ -62,7 +110,7 @@ TEST(SphereBinding, RulesFollowTheMethodsAndGapSpheresAreTangent) {
 
 TEST(SphereBinding, VerticesAreTheSortedUnionOfTheContactTriangles) {
   const auto ch = test::bound_character(6, 10, 2);
-  const auto b = bind_spheres(ch.mesh, ch.set).value();
+  const auto b = bind_spheres(ch.mesh, ch.set, kEveryContact).value();
   std::set<uint32_t> want;
   for (const SurfaceSample& s : ch.set.contacts)
     for (int j = 0; j < 3; ++j) want.insert(ch.mesh.triangles[s.triangle][j]);
@@ -95,7 +143,7 @@ TEST(SphereBinding, RejectsBadSetsNamingTheSphere) {
 
 TEST(SphereBinding, BlobRoundTripIsBitExact) {
   const auto ch = test::bound_character(12, 15, 8);
-  const auto b = bind_spheres(ch.mesh, ch.set).value();
+  const auto b = bind_spheres(ch.mesh, ch.set, kEveryContact).value();
   const auto bytes = serialize_binding(b);
   auto back = deserialize_binding(bytes);
   ASSERT_TRUE(back.ok()) << back.error().message;
@@ -112,7 +160,7 @@ TEST(SphereBinding, BlobRoundTripIsBitExact) {
 
 TEST(SphereBinding, BlobRejectsEveryTruncationAndCorruption) {
   const auto ch = test::bound_character(3, 5, 9);
-  const auto bytes = serialize_binding(bind_spheres(ch.mesh, ch.set).value());
+  const auto bytes = serialize_binding(bind_spheres(ch.mesh, ch.set, kEveryContact).value());
   for (size_t n = 0; n < bytes.size(); ++n)
     EXPECT_FALSE(deserialize_binding(std::span(bytes).first(n)).ok()) << "length " << n;
   auto longer = bytes;
@@ -135,7 +183,7 @@ TEST(SphereBinding, BlobRejectsEveryTruncationAndCorruption) {
 
 TEST(SphereBinding, ValidateCatchesOutOfRangeSlots) {
   const auto ch = test::bound_character(3, 5, 9);
-  auto b = bind_spheres(ch.mesh, ch.set).value();
+  auto b = bind_spheres(ch.mesh, ch.set, kEveryContact).value();
   b.point_slots[4].y = uint32_t(b.vertices.size());
   const Status s = validate_binding(b);
   ASSERT_FALSE(s.ok());

@@ -41,7 +41,7 @@ constexpr Deformation kDeformations[] = {
 
 TEST(SphereRefit, EveryPointInsideUnderRigidAndNonRigidDeformations) {
   const auto ch = test::bound_character(40, 20, 21);
-  const auto b = bind_spheres(ch.mesh, ch.set).value();
+  const auto b = bind_spheres(ch.mesh, ch.set, kEveryContact).value();
   RefitBuffers buffers(b);
   std::vector<Sphere> out(b.sphere_count());
   Random rng(4);
@@ -60,10 +60,36 @@ TEST(SphereRefit, EveryPointInsideUnderRigidAndNonRigidDeformations) {
   }
 }
 
+TEST(SphereRefit, ReducedBindingKeepsEveryBoundPointInsideUnderDeformations) {
+  // The default binding keeps a few points per sphere; each of them (rebuilt here from the full
+  // deformed mesh: the corners it names, by its weights) stays within its slack of its sphere.
+  const auto ch = test::bound_character(40, 20, 21);
+  const auto b = bind_spheres(ch.mesh, ch.set).value();
+  RefitBuffers buffers(b);
+  std::vector<Sphere> out(b.sphere_count());
+  Random rng(4);
+  for (const Deformation& d : kDeformations) {
+    for (int frame = 0; frame < 30; ++frame) {
+      const float t = float(frame) / 29.0f;
+      const glm::mat4 body = test::rigid(test::random_unit(rng), float(6.0 * rng.uniform()),
+                                         glm::vec3(float(rng.uniform()), 2.0f, -1.0f));
+      const auto full = test::deform(ch, d.bend * t, 1.0f + (d.stretch - 1.0f) * t, d.noise, body, rng);
+      ASSERT_TRUE(refit_spheres(b, test::gather(b, full), buffers.state(), out).ok());
+      std::vector<glm::vec3> points(b.point_count());
+      for (uint32_t i = 0; i < b.point_count(); ++i) {
+        const glm::uvec3 s = b.point_slots[i];
+        const glm::vec3 w = b.point_weights[i];
+        points[i] = w.x * full[b.vertices[s.x]] + w.y * full[b.vertices[s.y]] + w.z * full[b.vertices[s.z]];
+      }
+      EXPECT_LE(worst_excess(b, points, out), 0.0) << d.name << " frame " << frame;
+    }
+  }
+}
+
 TEST(SphereRefit, RigidMotionMovesEverySphereWithTheBody) {
   // Every rule, incl. the gap spheres' tangent rule, follows a rigid motion of the surface.
   const auto ch = test::bound_character(24, 16, 22);
-  const auto b = bind_spheres(ch.mesh, ch.set).value();
+  const auto b = bind_spheres(ch.mesh, ch.set, kEveryContact).value();
   RefitBuffers buffers(b);
   std::vector<Sphere> out(b.sphere_count());
   Random rng(5);
@@ -88,7 +114,7 @@ TEST(SphereRefit, DisplacedSpheresTurnWithTheBody) {
       s.sphere.center += glm::vec3(0.03f, -0.02f, 0.05f);
       s.sphere.radius += 0.08f;  // still holds every point
     }
-  const auto b = bind_spheres(ch.mesh, ch.set).value();
+  const auto b = bind_spheres(ch.mesh, ch.set, kEveryContact).value();
   RefitBuffers buffers(b);
   std::vector<Sphere> out(b.sphere_count());
   Random rng(8);
@@ -106,7 +132,7 @@ TEST(SphereRefit, DisplacedSpheresTurnWithTheBody) {
 
 TEST(SphereRefit, WarmStartedMinBallEqualsColdMinBall) {
   const auto ch = test::bound_character(40, 30, 23, {1});  // all M2
-  const auto b = bind_spheres(ch.mesh, ch.set).value();
+  const auto b = bind_spheres(ch.mesh, ch.set, kEveryContact).value();
   RefitBuffers warm(b);
   std::vector<Sphere> a(b.sphere_count()), c(b.sphere_count());
   Random rng(6);
@@ -128,7 +154,7 @@ TEST(SphereRefit, WarmStartedMinBallEqualsColdMinBall) {
 
 TEST(SphereRefit, MeanRuleIsM1OfTheFramePoints) {
   const auto ch = test::bound_character(20, 12, 24, {0});
-  const auto b = bind_spheres(ch.mesh, ch.set).value();
+  const auto b = bind_spheres(ch.mesh, ch.set, kEveryContact).value();
   RefitBuffers buffers(b);
   std::vector<Sphere> out(b.sphere_count());
   Random rng(7);
@@ -143,7 +169,7 @@ TEST(SphereRefit, MeanRuleIsM1OfTheFramePoints) {
 
 TEST(SphereRefit, RigidBaselineIsTheTransformedRestSphere) {
   const auto ch = test::bound_character(8, 10, 25);
-  const auto b = bind_spheres(ch.mesh, ch.set).value();
+  const auto b = bind_spheres(ch.mesh, ch.set, kEveryContact).value();
   Random rng(8);
   std::vector<glm::mat4> m(b.sphere_count());
   for (auto& t : m) t = test::rigid(test::random_unit(rng), float(6.0 * rng.uniform()), test::random_unit(rng));
@@ -159,7 +185,7 @@ TEST(SphereRefit, RigidBaselineIsTheTransformedRestSphere) {
 
 TEST(SphereRefit, PerFrameRefitAllocatesNothing) {
   const auto ch = test::bound_character(40, 20, 26);
-  const auto b = bind_spheres(ch.mesh, ch.set).value();
+  const auto b = bind_spheres(ch.mesh, ch.set, kEveryContact).value();
   RefitBuffers buffers(b);
   std::vector<Sphere> out(b.sphere_count());
   Random rng(9);
@@ -179,7 +205,7 @@ TEST(SphereRefit, PerFrameRefitAllocatesNothing) {
 
 TEST(SphereRefit, SameInputSameBits) {
   const auto ch = test::bound_character(30, 20, 27);
-  const auto b = bind_spheres(ch.mesh, ch.set).value();
+  const auto b = bind_spheres(ch.mesh, ch.set, kEveryContact).value();
   auto run = [&]() {
     RefitBuffers buffers(b);
     std::vector<Sphere> all;
@@ -198,7 +224,7 @@ TEST(SphereRefit, SameInputSameBits) {
 
 TEST(SphereRefit, RejectsShortSpansAndNonFinitePositions) {
   const auto ch = test::bound_character(4, 6, 28);
-  const auto b = bind_spheres(ch.mesh, ch.set).value();
+  const auto b = bind_spheres(ch.mesh, ch.set, kEveryContact).value();
   RefitBuffers buffers(b);
   std::vector<Sphere> out(b.sphere_count());
   auto skinned = test::gather(b, ch.mesh.positions);

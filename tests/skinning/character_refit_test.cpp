@@ -164,12 +164,16 @@ TEST(CharacterRefit, CeresRefinementChangesSpheresAndATimeCapKeepsTheClosedForm)
   CharacterRefit refit = make_refit(f, RefitMode::kCeres);
   const Clip& clip = f.character.clips[0];
   ASSERT_TRUE(refit.update(&clip, clip.start + 0.5f).ok());
-  uint32_t refined = 0, moved = 0;
+  uint32_t refined = 0, moved = 0, level = 0;
   for (size_t k = 0; k < refit.spheres().size(); ++k) {
     refined += refit.refine_status()[k] != RefineStatus::kClosedFormKept;
     moved += refit.spheres()[k].center != refit.closed_form()[k].center;
+    level += refit.binding().rules[k] != CentreRule::kTangent;
+    // Refinement never inflates a sphere (a larger result keeps the closed form).
+    EXPECT_LE(refit.spheres()[k].radius, refit.closed_form()[k].radius) << k;
   }
-  EXPECT_GT(refined, refit.spheres().size() / 2);
+  // Gap spheres are copied; of the level spheres, those whose refinement would grow keep theirs.
+  EXPECT_GT(refined, level / 4);
   EXPECT_GT(moved, 0u);
 
   CharacterRefitOptions capped = refit.options();
