@@ -31,7 +31,7 @@ struct Scene {
 
 Scene make_scene(uint32_t spheres, uint32_t points, std::vector<int> methods) {
   Scene s{test::bound_character(spheres, points, 77, std::move(methods)), {}, {}};
-  s.binding = bind_spheres(s.ch.mesh, s.ch.set).value();
+  s.binding = bind_spheres(s.ch.mesh, s.ch.set, kEveryContact).value();  // N points per sphere, as named
   Random rng(78);
   for (int f = 0; f < kFrames; ++f) {
     const float t = float(f) / kFrames;

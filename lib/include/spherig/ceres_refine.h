@@ -4,14 +4,14 @@
 //   containment w_c * max(0, |c - s_i| - slack_i - r) (one-sided, one per point)
 //   anchor      w_a * (c - closed-form centre) / D    (3 residuals)
 //   smoothness  w_s * ((c, r) - previous frame's sphere)
-// Tightness alone slides a ring's sphere along its axis (every point on the surface, larger
+// solved by ceres::TinySolver (Levenberg-Marquardt, analytic Jacobian, 4 parameters), one solver
+// per sphere kept across frames. Tightness alone slides a ring's sphere along its axis (every point on the surface, larger
 // radius: worse coverage, overhang and outside volume, docs/refit.md); the anchor keeps the
 // centre near the closed form, and a refined sphere is kept only if its radius is not larger
 // than the closed form's (refinement never inflates a sphere), else the closed form stands.
-// solved by ceres::TinySolver (Levenberg-Marquardt, analytic Jacobian, 4 parameters), one solver
-// per sphere kept across frames. Chosen over one ceres::Problem per sphere (same residuals,
-// reused across frames) by tests/benchmarks/refit_benchmark.cpp: 50 spheres x 20 points
-// 0.68 ms vs 3.8 ms per frame, 200 x 50 5.0 ms vs 27 ms, same mean f_i (2 cores, shared).
+// TinySolver was chosen over one ceres::Problem per sphere (reused across
+// frames) by tests/benchmarks/refit_benchmark.cpp, CPU time on a loaded 2-core machine:
+// 50 spheres x 20 points 0.20 ms vs 4.1 ms per frame, 200 x 50 1.5 ms vs 29 ms.
 // After the solve the radius is grown to contain every point exactly; if that growth exceeds
 // the containment bound (1e-4 D) the penalty failed and the closed-form sphere stands.
 #pragma once
