@@ -64,8 +64,11 @@ glm::dmat3 offset_frame(const SphereBinding& binding, uint32_t k, std::span<cons
   const glm::uvec3 t = binding.point_slots[binding.first_point(k)];
   const dvec3 a(skinned[t.x]), e = dvec3(skinned[t.y]) - a, f = dvec3(skinned[t.z]) - a;
   const dvec3 n = glm::cross(e, f);
-  if (!(glm::length(e) > 0.0) || !(glm::length(n) > 0.0)) return glm::dmat3(1.0);
-  const dvec3 x = glm::normalize(e), z = glm::normalize(n);
+  // normalize(v) is v * (1 / sqrt(dot(v, v))) in GLM and sqrt(q) > 0 iff q > 0: one square root
+  // per vector instead of two, the same bits.
+  const double e2 = glm::dot(e, e), n2 = glm::dot(n, n);
+  if (!(e2 > 0.0) || !(n2 > 0.0)) return glm::dmat3(1.0);
+  const dvec3 x = e * (1.0 / std::sqrt(e2)), z = n * (1.0 / std::sqrt(n2));
   return glm::dmat3(x, glm::cross(z, x), z);
 }
 
@@ -80,10 +83,16 @@ double farthest(const SphereBinding& binding, uint32_t k, const glm::vec3& centr
                 std::span<const glm::vec3> points) {
   const uint32_t first = binding.first_point(k);
   const dvec3 c(centre);
-  double far = 0.0;
-  for (uint32_t i = 0; i < points.size(); ++i)
-    far = std::max(far, glm::distance(c, dvec3(points[i])) - double(binding.point_slack[first + i]));
-  return far;
+  // sqrt is correctly rounded, hence monotonic: the points without slack (most) need one square
+  // root of their largest squared distance, the same bits as the largest distance.
+  double far = 0.0, far2 = 0.0;
+  for (uint32_t i = 0; i < points.size(); ++i) {
+    const dvec3 d = dvec3(points[i]) - c;
+    const double d2 = glm::dot(d, d), slack = double(binding.point_slack[first + i]);
+    if (slack == 0.0) far2 = std::max(far2, d2);
+    else far = std::max(far, std::sqrt(d2) - slack);
+  }
+  return std::max(far, std::sqrt(far2));
 }
 
 float offset_radius(const SphereBinding& binding, uint32_t k, double far) {
@@ -105,8 +114,10 @@ void evaluate_points(const SphereBinding& binding, std::span<const glm::vec3> sk
   }
 }
 
-Status refit_spheres(const SphereBinding& binding, std::span<const glm::vec3> skinned,
-                     RefitState state, std::span<Sphere> out) {
+// flatten: the kernel's pieces (shared with bind_spheres, so out of line) are inlined here; as
+// calls they cost a third of the per-sphere time.
+[[gnu::flatten]] Status refit_spheres(const SphereBinding& binding, std::span<const glm::vec3> skinned,
+                                      RefitState state, std::span<Sphere> out) {
   const uint32_t spheres = binding.sphere_count();
   if (skinned.size() != binding.vertices.size())
     return Error{"refit: " + std::to_string(skinned.size()) + " skinned positions for " +

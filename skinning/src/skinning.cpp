@@ -13,9 +13,10 @@ namespace {
 
 // Skins one point: transforms it by each influencing 3x4 matrix and blends the results.
 // Weights are sorted descending, so the first zero weight ends the loop: rigid vertices
-// (one influence) cost one matrix.
+// (one influence) cost one matrix. Always inlined: GCC at -O2 kept it a call per vertex (31 % of
+// the closed-form refit in perf).
 template <uint32_t K>
-inline glm::vec3 skin_point(const glm::mat4* skinning, const uint16_t* joints, const float* weights,
+[[gnu::always_inline]] inline glm::vec3 skin_point(const glm::mat4* skinning, const uint16_t* joints, const float* weights,
                             const glm::vec3& p) {
   const glm::mat4& s0 = skinning[joints[0]];
   glm::vec4 acc = weights[0] * (s0[0] * p.x + s0[1] * p.y + s0[2] * p.z + s0[3]);
