@@ -29,7 +29,9 @@ struct Fixture {
   Character character;
   std::vector<std::vector<glm::mat4>> frames;  // skinning matrices per frame
   std::unique_ptr<CharacterRefit> closed, ceres, rigid, closed_all;  // closed_all: every contact bound
-  uint32_t spheres = 0, bound_vertices = 0, points = 0, all_vertices = 0, all_points = 0;
+  std::unique_ptr<CharacterRefit> closed_six;  // 6 points per level sphere (the default until session 3)
+  uint32_t spheres = 0, bound_vertices = 0, points = 0, all_vertices = 0, all_points = 0, six_vertices = 0,
+           six_points = 0;
   std::string problem;
 };
 
@@ -78,6 +80,17 @@ Fixture& fixture(const std::string& name) {
     f.all_vertices = uint32_t(f.closed_all->binding().vertices.size());
     f.all_points = f.closed_all->binding().point_count();
   }
+  {
+    BindOptions six;
+    six.level_points = 6;
+    auto b = bind_spheres(f.character.bind_mesh, fit.value().body.set, six);
+    if (!b) return f.problem = b.error().message, f;
+    auto r = CharacterRefit::create(f.character, std::move(b).value(), fit.value().sphere_joint, CharacterRefitOptions{});
+    if (!r) return f.problem = r.error().message, f;
+    f.closed_six = std::make_unique<CharacterRefit>(std::move(r).value());
+    f.six_vertices = uint32_t(f.closed_six->binding().vertices.size());
+    f.six_points = f.closed_six->binding().point_count();
+  }
   f.spheres = f.closed->binding().sphere_count();
   f.bound_vertices = uint32_t(f.closed->binding().vertices.size());
   f.points = f.closed->binding().point_count();
@@ -97,10 +110,13 @@ void BM_FullLbs(benchmark::State& state, const char* name) {
   }
 }
 
-void BM_Update(benchmark::State& state, const char* name, RefitMode mode, bool all = false) {
+enum class Binding { kDefault, kEveryContact, kSix };
+
+void BM_Update(benchmark::State& state, const char* name, RefitMode mode, Binding binding = Binding::kDefault) {
   Fixture& f = fixture(name);
   if (!f.problem.empty()) return state.SkipWithError(f.problem.c_str());
-  CharacterRefit& refit = all ? *f.closed_all
+  CharacterRefit& refit = binding == Binding::kEveryContact ? *f.closed_all
+                          : binding == Binding::kSix        ? *f.closed_six
                           : mode == RefitMode::kClosed ? *f.closed
                           : mode == RefitMode::kCeres  ? *f.ceres
                                                        : *f.rigid;
@@ -116,7 +132,8 @@ void BM_Update(benchmark::State& state, const char* name, RefitMode mode, bool a
 #define SPHERIG_CHARACTER(name)                                                                 \
   BENCHMARK_CAPTURE(BM_FullLbs, name, #name)->Unit(benchmark::kMicrosecond);                    \
   BENCHMARK_CAPTURE(BM_Update, name##_closed, #name, RefitMode::kClosed)->Unit(benchmark::kMicrosecond); \
-  BENCHMARK_CAPTURE(BM_Update, name##_closed_all_contacts, #name, RefitMode::kClosed, true)->Unit(benchmark::kMicrosecond); \
+  BENCHMARK_CAPTURE(BM_Update, name##_closed_all_contacts, #name, RefitMode::kClosed, Binding::kEveryContact)->Unit(benchmark::kMicrosecond); \
+  BENCHMARK_CAPTURE(BM_Update, name##_closed_6_points, #name, RefitMode::kClosed, Binding::kSix)->Unit(benchmark::kMicrosecond); \
   BENCHMARK_CAPTURE(BM_Update, name##_ceres, #name, RefitMode::kCeres)->Unit(benchmark::kMicrosecond);   \
   BENCHMARK_CAPTURE(BM_Update, name##_rigid, #name, RefitMode::kRigid)->Unit(benchmark::kMicrosecond);
 
@@ -138,7 +155,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
     for (const auto& [name, path] : files()) {
       const double lbs = times_["BM_FullLbs/" + name], closed = times_["BM_Update/" + name + "_closed"],
                    ceres = times_["BM_Update/" + name + "_ceres"], rigid = times_["BM_Update/" + name + "_rigid"],
-                   all = times_["BM_Update/" + name + "_closed_all_contacts"];
+                   all = times_["BM_Update/" + name + "_closed_all_contacts"],
+                   six = times_["BM_Update/" + name + "_closed_6_points"];
       if (lbs <= 0 || closed <= 0) continue;
       const Fixture& f = fixture(name);
       std::printf("%s: %u vertices, %u spheres, %u bound vertices (%.1f %%), %u defining points\n", name.c_str(),
@@ -146,6 +164,8 @@ class RatioReporter : public benchmark::ConsoleReporter {
                   100.0 * f.bound_vertices / f.character.vertex_count(), f.points);
       std::printf("  binding of every contact (session 1): %u bound vertices (%.1f %%), %u points: closed %.1f = %.3f of full LBS\n",
                   f.all_vertices, 100.0 * f.all_vertices / f.character.vertex_count(), f.all_points, all, all / lbs);
+      std::printf("  6 points per level sphere (default until session 3): %u bound vertices (%.1f %%), %u points: closed %.1f = %.3f of full LBS\n",
+                  f.six_vertices, 100.0 * f.six_vertices / f.character.vertex_count(), f.six_points, six, six / lbs);
       std::printf("  full LBS %.1f, closed %.1f, ceres %.1f, rigid %.2f\n", lbs, closed, ceres, rigid);
       std::printf("  closed / full LBS = %.3f (goal <= 0.1)   ceres / full LBS = %.2f (goal <= 5)   rigid / closed = %.3f\n",
                   closed / lbs, ceres / lbs, rigid / closed);
