@@ -19,6 +19,7 @@
 #include "cli_util.h"
 #include "commands.h"
 #include "fit_options.h"
+#include "sphere_setup.h"
 #include "spherig/character_fit.h"
 #include "spherig/character_refit.h"
 #include "spherig/gltf_loader.h"
@@ -235,10 +236,7 @@ int bench_file(const BenchCommand& cmd, const std::string& file, const Character
   Pose pose = make_pose(character);
   // Per-sphere contact offsets from the rest pose (self_collision.h SurfaceOffset).
   if (Status s = refit.update(nullptr, 0.0f); !s) return fail(file + ": rest pose: " + s.message());
-  SurfaceOffset method = SurfaceOffset::kNone;
-  if (cmd.offsets == "mean") method = SurfaceOffset::kMean;
-  else if (cmd.offsets == "p90") method = SurfaceOffset::kP90;
-  else if (cmd.offsets == "max") method = SurfaceOffset::kMax;
+  const SurfaceOffset method = parse_offsets(cmd.offsets).value();  // checked in run_bench
   if (auto o = sc.calibrate(refit.spheres(), method); !o) return fail(file + ": " + o.error().message);
 
   // Thread CPU time by default: on a loaded machine wall time also counts the time the process
@@ -355,8 +353,7 @@ int run_bench(const BenchCommand& cmd) {
     return fail("--fps " + std::to_string(cmd.fps) + ": must be in (0, 10000]");
   if (cmd.repeat == 0) return fail("--repeat: must be >= 1");
   if (!(cmd.margin >= 0.0) || !std::isfinite(cmd.margin)) return fail("--margin: must be finite and >= 0");
-  if (cmd.offsets != "none" && cmd.offsets != "mean" && cmd.offsets != "p90" && cmd.offsets != "max")
-    return fail("--offsets " + cmd.offsets + ": expected none, mean, p90 or max");
+  if (auto o = parse_offsets(cmd.offsets); !o) return fail(o.error().message);
   if (!cmd.spheres.empty() && cmd.files.size() != 1) return fail("--spheres: give exactly one FILE with it");
   CharacterRefitOptions refit_options;
   if (cmd.refit == "closed") refit_options.mode = RefitMode::kClosed;
@@ -395,9 +392,7 @@ void add_bench_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--exclude", c->exclude, "filter: region pairs a:b never tested");
   cmd->add_option("--margin", c->margin, "sphere contact also for gaps <= margin (fraction of D)")
       ->capture_default_str();
-  cmd->add_option("--offsets", c->offsets,
-                  "per-sphere contact offsets from the rest fit (self_collision.h): none (plain overlap), mean, p90 or max")
-      ->capture_default_str();
+  add_offsets_option(*cmd, c->offsets);
   cmd->add_option("--repeat", c->repeat, "sphere queries per frame averaged for the time")->capture_default_str();
   cmd->add_option("--csv", c->csv, "per-frame CSV");
   cmd->add_flag("--wall-clock", c->wall_clock, "time with the wall clock instead of this thread's CPU time");

@@ -23,6 +23,7 @@ namespace {
 struct ExportCommand {
   std::string file;
   std::string spheres;
+  std::string offsets = "p90";  // contact offsets of the contact flags (sphere_setup.h)
   std::string clip = "all";
   double fps = 30.0;
   std::string output;
@@ -43,7 +44,9 @@ int run_export(const ExportCommand& cmd) {
   auto selected = select_clips(character, cmd.clip);
   if (!selected) return fail(selected.error().message);
   const std::vector<const Clip*> clips = std::move(selected).value();
-  auto made = character_spheres(character, cmd.spheres, cmd.fit);
+  auto offsets = parse_offsets(cmd.offsets);
+  if (!offsets) return fail(offsets.error().message);
+  auto made = character_spheres(character, cmd.spheres, cmd.fit, offsets.value());
   if (!made) return fail(made.error().message);
   CharacterSpheres& spheres = made.value();
   auto refit = CharacterRefit::create(character, spheres.binding, spheres.sphere_joint, {});
@@ -80,6 +83,7 @@ void add_export_command(CLI::App& app, int& exit_code) {
   auto c = std::make_shared<ExportCommand>();  // owned by the callback below
   cmd->add_option("file", c->file, "glTF 2.0 file (.gltf or .glb)")->required();
   cmd->add_option("--spheres", c->spheres, "sphere file from spherig fit (default: fit now with the fit options)");
+  add_offsets_option(*cmd, c->offsets);
   cmd->add_option("--clip", c->clip, "clip name or index, or all")->capture_default_str();
   cmd->add_option("--fps", c->fps, "sphere keyframes per second of clip time")->capture_default_str();
   cmd->add_option("-o,--output", c->output, "binary glTF file (.glb)")->required();

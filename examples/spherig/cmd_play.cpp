@@ -40,6 +40,7 @@ struct PlayCommand {
   double fps = 30.0;
   std::string refit = "closed";
   std::string spheres;
+  std::string offsets = "p90";  // contact offsets of the contact flags (sphere_setup.h)
   uint32_t ceres_iterations = 5;
   double time_cap_ms = 0.0;
   double smoothness = 0.0;
@@ -301,7 +302,9 @@ int run_play(const PlayCommand& cmd) {
   // deterministic, so fitting again gives the same spheres).
   std::optional<ExportRecorder> recorder;
   if (!cmd.export_path.empty()) {
-    auto same = character_spheres(character, cmd.spheres, cmd.fit);
+    auto offsets = parse_offsets(cmd.offsets);
+    if (!offsets) return fail(offsets.error().message);
+    auto same = character_spheres(character, cmd.spheres, cmd.fit, offsets.value());
     if (!same) return fail(same.error().message);
     auto made_recorder = ExportRecorder::create(std::move(same).value(), refit.spheres());
     if (!made_recorder) return fail(made_recorder.error().message);
@@ -385,6 +388,7 @@ void add_play_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--refit", c->refit, "closed (closed form), ceres (closed form + Ceres) or rigid (baseline)")
       ->capture_default_str();
   cmd->add_option("--spheres", c->spheres, "sphere file from spherig fit (default: fit now with the fit options)");
+  add_offsets_option(*cmd, c->offsets);
   cmd->add_option("--ceres-iterations", c->ceres_iterations, "Levenberg-Marquardt iterations per sphere and stage")
       ->capture_default_str();
   cmd->add_option("--time-cap-ms", c->time_cap_ms, "Ceres time per frame; 0 = no cap (deterministic)")

@@ -36,6 +36,7 @@ namespace {
 struct RenderCommand {
   std::string file;
   std::string spheres;
+  std::string offsets = "p90";  // contact offsets of the contact flags (sphere_setup.h)
   std::string clip;
   double time = NAN;
   std::string view = "threequarter";
@@ -171,7 +172,9 @@ int run_render(const RenderCommand& cmd) {
                   std::to_string(character.clips.size()) + " clips)");
   }
 
-  auto made = character_spheres(character, cmd.spheres, cmd.fit);
+  auto offsets = parse_offsets(cmd.offsets);
+  if (!offsets) return fail(offsets.error().message);
+  auto made = character_spheres(character, cmd.spheres, cmd.fit, offsets.value());
   if (!made) return fail(made.error().message);
   CharacterSpheres& spheres = made.value();
 
@@ -290,6 +293,7 @@ void add_render_command(CLI::App& app, int& exit_code) {
   auto c = std::make_shared<RenderCommand>();  // owned by the callback below
   cmd->add_option("file", c->file, "glTF 2.0 file (.gltf or .glb)")->required();
   cmd->add_option("--spheres", c->spheres, "sphere file from spherig fit (default: fit now with the fit options)");
+  add_offsets_option(*cmd, c->offsets);
   cmd->add_option("--clip", c->clip, "clip name or index (default: the rest pose)");
   cmd->add_option("--time", c->time, "clip time in seconds (default: the clip's start)");
   cmd->add_option("--view", c->view, "front, side or threequarter")->capture_default_str();

@@ -3,13 +3,14 @@
 #include <algorithm>
 
 #include "spherig/character_fit.h"
+#include "spherig/character_rig.h"
 #include "spherig/collision_filter.h"
 #include "spherig/sphere_file.h"
 
 namespace spherig::cli {
 
 Result<CharacterSpheres> character_spheres(const Character& character, const std::string& spheres_path,
-                                           const FitArguments& fit) {
+                                           const FitArguments& fit, SurfaceOffset offsets) {
   CharacterSpheres s;
   std::vector<uint32_t> triangle_region;
   character_regions(character, s.regions, triangle_region);
@@ -44,7 +45,24 @@ Result<CharacterSpheres> character_spheres(const Character& character, const std
   auto collider = SphereCollider::create(s.sphere_region, s.sphere_joint, std::move(filter).value());
   if (!collider) return Error{collider.error().message};
   s.collider = std::move(collider).value();
+  auto o = rig_contact_offsets(character, s.binding, s.sphere_joint, s.sphere_region, offsets);
+  if (!o) return Error{character.source_path + ": contact offsets: " + o.error().message};
+  if (Status st = s.collider.set_offsets(o.value()); !st) return Error{st.message()};
   return s;
+}
+
+Result<SurfaceOffset> parse_offsets(const std::string& value) {
+  if (value == "none") return SurfaceOffset::kNone;
+  if (value == "mean") return SurfaceOffset::kMean;
+  if (value == "p90") return SurfaceOffset::kP90;
+  if (value == "max") return SurfaceOffset::kMax;
+  return Error{"--offsets " + value + ": expected none, mean, p90 or max"};
+}
+
+void add_offsets_option(CLI::App& cmd, std::string& value) {
+  cmd.add_option("--offsets", value,
+                 "per-sphere contact offsets from the rest fit (self_collision.h): none (plain overlap), mean, p90 or max")
+      ->capture_default_str();
 }
 
 Status contact_flags(CharacterSpheres& s, std::span<const Sphere> spheres, std::vector<Contact>& scratch,

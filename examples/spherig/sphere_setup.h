@@ -1,6 +1,7 @@
 // The spheres of a character for the picture and export commands: loaded from spherig fit's
 // files or fitted now, with each sphere's region (an index into the character's regions) and
-// a self-collision query over them with the default filter.
+// a self-collision query over them with the default filter and the rest fit's contact offsets
+// (--offsets none|mean|p90|max, as spherig bench; p90 by default, as the runtime rig).
 #pragma once
 
 #include <string>
@@ -9,6 +10,7 @@
 #include "fit_options.h"
 #include "spherig/character.h"
 #include "spherig/regions.h"
+#include "spherig/self_collision.h"
 #include "spherig/result.h"
 #include "spherig/sphere_binding.h"
 #include "spherig/sphere_collider.h"
@@ -24,9 +26,15 @@ struct CharacterSpheres {
 };
 
 // Loads `spheres_path` (when not empty; its region names must be regions of the character) or
-// fits with `fit`. Errors name the file or the option.
+// fits with `fit`; sets the collider's contact offsets (rig_contact_offsets, character_rig.h) by
+// `offsets`. Errors name the file or the option.
 Result<CharacterSpheres> character_spheres(const Character& character, const std::string& spheres_path,
-                                           const FitArguments& fit);
+                                           const FitArguments& fit, SurfaceOffset offsets = SurfaceOffset::kP90);
+
+// --offsets VALUE: none, mean, p90 or max. Errors name the option.
+Result<SurfaceOffset> parse_offsets(const std::string& value);
+// Registers --offsets (default p90) into `value`.
+void add_offsets_option(CLI::App& cmd, std::string& value);
 
 // Per sphere 1 when in self-contact with another sphere this frame (flags.size() == spheres).
 Status contact_flags(CharacterSpheres& s, std::span<const Sphere> spheres, std::vector<Contact>& scratch,

@@ -14,6 +14,7 @@
 #include <glm/geometric.hpp>
 
 #include "refit_kernel.h"
+#include "spherig/byte_stream.h"
 #include "spherig/sphere_refit.h"
 
 namespace spherig {
@@ -57,58 +58,10 @@ void affine_weights(std::span<const glm::vec3> points, const dvec3& target, std:
   }
 }
 
-// --- little-endian byte stream ---
-
-class Writer {
- public:
-  void u8(uint8_t v) { bytes.push_back(v); }
-  void u32(uint32_t v) {
-    for (int i = 0; i < 4; ++i) bytes.push_back(uint8_t(v >> (8 * i)));
-  }
-  void u64(uint64_t v) {
-    for (int i = 0; i < 8; ++i) bytes.push_back(uint8_t(v >> (8 * i)));
-  }
-  void f32(float v) { u32(std::bit_cast<uint32_t>(v)); }
-  void vec3(const glm::vec3& v) { f32(v.x), f32(v.y), f32(v.z); }
-  std::vector<uint8_t> bytes;
-};
-
-class Reader {
- public:
-  explicit Reader(std::span<const uint8_t> b) : bytes_(b) {}
-  uint8_t u8() { return bytes_[at_++]; }
-  uint32_t u32() {
-    uint32_t v = 0;
-    for (int i = 0; i < 4; ++i) v |= uint32_t(bytes_[at_++]) << (8 * i);
-    return v;
-  }
-  uint64_t u64() {
-    uint64_t v = 0;
-    for (int i = 0; i < 8; ++i) v |= uint64_t(bytes_[at_++]) << (8 * i);
-    return v;
-  }
-  float f32() { return std::bit_cast<float>(u32()); }
-  glm::vec3 vec3() {
-    const float x = f32(), y = f32();
-    return {x, y, f32()};
-  }
-  size_t at() const { return at_; }
-
- private:
-  std::span<const uint8_t> bytes_;
-  size_t at_ = 0;
-};
-
 constexpr uint8_t kMagic[4] = {'S', 'P', 'H', 'B'};
 constexpr size_t kHeaderBytes = 4 + 4 * 5;  // magic, version, vertices, points, spheres, max_points
 constexpr size_t kPointBytes = 12 + 12 + 4 + 4;
 constexpr size_t kSphereBytes = 4 + 1 + 12 + 12 + 4 + 4 + 16;  // offset, rule, offset, residual, depth, margin, rest
-
-uint64_t fnv1a(std::span<const uint8_t> b) {
-  uint64_t h = 0xCBF29CE484222325ull;
-  for (uint8_t c : b) h = (h ^ c) * 0x100000001B3ull;
-  return h;
-}
 
 // One bound point before slots are assigned: its three vertex ids and weights.
 struct BoundPoint {
@@ -346,7 +299,7 @@ Status validate_binding(const SphereBinding& b) {
 }
 
 std::vector<uint8_t> serialize_binding(const SphereBinding& b) {
-  Writer w;
+  ByteWriter w;
   const size_t vertices = b.vertices.size(), points = b.point_slots.size(), spheres = b.rules.size();
   w.bytes.reserve(kHeaderBytes + 4 * vertices + kPointBytes * points + kSphereBytes * spheres + 4 + 8);
   for (uint8_t c : kMagic) w.u8(c);
@@ -367,14 +320,14 @@ std::vector<uint8_t> serialize_binding(const SphereBinding& b) {
   for (float v : b.depths) w.f32(v);
   for (float v : b.margins) w.f32(v);
   for (const Sphere& s : b.rest) w.vec3(s.center), w.f32(s.radius);
-  w.u64(fnv1a(w.bytes));
+  w.u64(fnv1a64(w.bytes));
   return std::move(w.bytes);
 }
 
 Result<SphereBinding> deserialize_binding(std::span<const uint8_t> bytes) {
   if (bytes.size() < kHeaderBytes) return Error{"binding blob: " + std::to_string(bytes.size()) + " bytes, shorter than its header"};
   if (std::memcmp(bytes.data(), kMagic, 4) != 0) return Error{"binding blob: bad magic (not an SPHB blob)"};
-  Reader r(bytes.subspan(4));
+  ByteReader r(bytes.subspan(4));
   const uint32_t version = r.u32();
   if (version != kBindingFormatVersion)
     return Error{"binding blob: format version " + std::to_string(version) + ", this build reads " +
@@ -387,8 +340,8 @@ Result<SphereBinding> deserialize_binding(std::span<const uint8_t> bytes) {
   if (bytes.size() != expected)
     return Error{"binding blob: " + std::to_string(bytes.size()) + " bytes, the header's counts need " +
                  std::to_string(expected) + (bytes.size() < expected ? " (truncated)" : " (trailing bytes)")};
-  Reader tail(bytes.subspan(expected - 8));
-  if (tail.u64() != fnv1a(bytes.first(expected - 8))) return Error{"binding blob: checksum mismatch (corrupt data)"};
+  ByteReader tail(bytes.subspan(expected - 8));
+  if (tail.u64() != fnv1a64(bytes.first(expected - 8))) return Error{"binding blob: checksum mismatch (corrupt data)"};
   b.vertices.resize(vertices);
   for (auto& v : b.vertices) v = r.u32();
   b.point_slots.resize(points);

@@ -124,7 +124,7 @@ Result<SphereCollider> SphereCollider::create(std::span<const uint32_t> sphere_r
   c.region_lo_.assign(4 * size_t(regions), 0.0f);
   c.region_hi_.assign(4 * size_t(regions), 0.0f);
   c.pairs_.assign(c.pair_regions_.size(), PairState{0, 0.0f, 0, 0});
-  c.touched_.reserve(c.pair_regions_.size());
+  c.touched_.assign(c.pair_regions_.size(), 0);
   return c;
 }
 
@@ -165,33 +165,32 @@ bool SphereCollider::sweep(uint32_t slot, bool cull, Sink& sink) {
     for (uint32_t j = s.b0; j < s.b1; ++j) {
       const float dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i], sum = reach[j] + reach[i];
       if (!(dx * dx + dy * dy + dz * dz <= sum * sum && sum >= 0.0f)) continue;
-      const uint32_t a = std::min(members_[i], members_[j]), b = std::max(members_[i], members_[j]);
-      Contact c;
-      sphere_contact_geometry(sink.spheres[a].center, sink.spheres[a].radius, sink.spheres[b].center,
-                              sink.spheres[b].radius, c);
-      PairState& p = pairs_[slot];
-      if (p.count == 0) {
-        touched_.push_back(slot);
-        p = {0, c.depth, a, b};
-      } else if (c.depth > p.max_depth) {
-        p = {p.count, c.depth, a, b};
-      }
-      ++p.count;
-      if (sink.mode == ContactMode::kDeepestPerRegionPair) continue;
-      ++sink.found;
-      if (sink.written < sink.contacts.size()) {
-        c.a = a;
-        c.b = b;
-        c.region_a = regions_[a];
-        c.region_b = regions_[b];
-        c.joint_a = joints_[a];
-        c.joint_b = joints_[b];
-        sink.contacts[sink.written++] = c;
-      }
-      if (sink.mode == ContactMode::kAny) return false;
+      if (!record(slot, std::min(members_[i], members_[j]), std::max(members_[i], members_[j]), sink)) return false;
     }
   }
   return true;
+}
+
+bool SphereCollider::record(uint32_t slot, uint32_t a, uint32_t b, Sink& sink) {
+  Contact c;
+  sphere_contact_geometry(sink.spheres[a].center, sink.spheres[a].radius, sink.spheres[b].center,
+                          sink.spheres[b].radius, c);
+  PairState& p = pairs_[slot];
+  if (p.count == 0) {
+    touched_[touched_count_++] = slot;
+    p = {0, c.depth, a, b};
+  } else if (c.depth > p.max_depth) {
+    p = {p.count, c.depth, a, b};
+  }
+  ++p.count;
+  if (sink.mode == ContactMode::kDeepestPerRegionPair) return true;
+  ++sink.found;
+  if (sink.written < sink.contacts.size()) {
+    c.a = a, c.b = b, c.region_a = regions_[a], c.region_b = regions_[b];
+    c.joint_a = joints_[a], c.joint_b = joints_[b];
+    sink.contacts[sink.written++] = c;
+  }
+  return sink.mode != ContactMode::kAny;
 }
 
 Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spheres, const ContactQuery& query,
@@ -247,23 +246,7 @@ Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spher
           // The sweep's sum: each side's r + o + margin / 2, added (commutative: bit-equal).
           const float sum = (spheres[a].radius + offsets_[a] + half_margin) + (spheres[b].radius + offsets_[b] + half_margin);
           if (sum < 0.0f || glm::dot(v, v) > sum * sum) continue;
-          Contact c;
-          sphere_contact_geometry(spheres[a].center, spheres[a].radius, spheres[b].center, spheres[b].radius, c);
-          PairState& p = pairs_[slot];
-          if (p.count == 0) {
-            touched_.push_back(slot);
-            p = {0, c.depth, a, b};
-          } else if (c.depth > p.max_depth) {
-            p = {p.count, c.depth, a, b};
-          }
-          ++p.count;
-          if (sink.mode == ContactMode::kDeepestPerRegionPair) continue;
-          ++sink.found;
-          if (sink.written < contacts.size()) {
-            c.a = a, c.b = b, c.region_a = regions_[a], c.region_b = regions_[b];
-            c.joint_a = joints_[a], c.joint_b = joints_[b];
-            contacts[sink.written++] = c;
-          }
+          record(slot, a, b, sink);  // a kAny stop is seen by stopped()
         }
     }
   } else {
@@ -278,10 +261,11 @@ Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spher
   }
 
   // touched_ is in slot order = (region_a, region_b) order.
+  const std::span<const uint32_t> touched = std::span(touched_).first(touched_count_);
   ContactCounts counts;
   if (query.mode == ContactMode::kDeepestPerRegionPair) {
-    counts.contacts_found = uint32_t(touched_.size());
-    for (uint32_t slot : touched_) {
+    counts.contacts_found = touched_count_;
+    for (uint32_t slot : touched) {
       if (counts.contacts == contacts.size()) break;
       const PairState& p = pairs_[slot];
       Contact& c = contacts[counts.contacts++];
@@ -298,14 +282,14 @@ Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spher
     counts.contacts = sink.written;
     counts.contacts_found = sink.found;
   }
-  counts.region_pairs_found = query.mode == ContactMode::kAny ? 0 : uint32_t(touched_.size());
-  for (uint32_t slot : touched_) {
+  counts.region_pairs_found = query.mode == ContactMode::kAny ? 0 : touched_count_;
+  for (uint32_t slot : touched) {
     PairState& p = pairs_[slot];
     if (query.mode != ContactMode::kAny && counts.region_pairs < summary.size())
       summary[counts.region_pairs++] = {pair_regions_[slot].a, pair_regions_[slot].b, p.count, p.max_depth, p.a, p.b};
     p.count = 0;
   }
-  touched_.clear();
+  touched_count_ = 0;
   return counts;
 }
 

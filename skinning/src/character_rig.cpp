@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "spherig/character_refit.h"
 #include "spherig/metrics.h"
 #include "spherig/self_collision.h"
 #include "spherig/sphere_file.h"
@@ -54,8 +55,33 @@ Result<SphereRig> make_sphere_rig(const Character& character, const SphereBindin
     rig.sphere_joints.push_back(uint32_t(it - character.slots.begin()));
   }
   rig.diagonal = bounding_box_diagonal(character.bind_mesh);
+  RegionMap own;
+  std::vector<uint32_t> triangle_region;
+  character_regions(character, own, triangle_region);
+  bool same = own.regions.size() == regions.regions.size();
+  for (size_t r = 0; same && r < own.regions.size(); ++r)
+    same = own.regions[r].name == regions.regions[r].name && own.regions[r].parent == regions.regions[r].parent;
+  if (!same) return Error{"rig: the regions are not character_regions of " + character.source_path};
+  auto offsets = rig_contact_offsets(character, binding, sphere_joint, sphere_region);
+  if (!offsets) return Error{"rig: contact offsets: " + offsets.error().message};
+  rig.contact_offsets = std::move(offsets).value();
   if (Status s = validate_rig(rig); !s) return Error{s.message()};
   return rig;
+}
+
+Result<std::vector<float>> rig_contact_offsets(const Character& character, const SphereBinding& binding,
+                                               std::span<const uint32_t> sphere_joint,
+                                               std::span<const uint32_t> sphere_region, SurfaceOffset method) {
+  RegionMap regions;
+  std::vector<uint32_t> triangle_region;
+  character_regions(character, regions, triangle_region);
+  auto sc = SelfCollision::create(character, regions, triangle_region, sphere_region, sphere_joint);
+  if (!sc) return sc.error();
+  // The rest spheres in model space, as the queries see them (bind space may differ).
+  auto refit = CharacterRefit::create(character, binding, sphere_joint, CharacterRefitOptions{});
+  if (!refit) return refit.error();
+  if (Status s = refit.value().update(nullptr, 0.0f); !s) return Error{"rest pose: " + s.message()};
+  return sc.value().calibrate(refit.value().spheres(), method);
 }
 
 Result<SphereRig> fit_sphere_rig(const Character& character, const CharacterFitOptions& options) {

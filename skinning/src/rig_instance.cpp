@@ -25,6 +25,9 @@ Result<RigInstance> RigInstance::create(const SphereRig& rig, const RigOptions& 
   if (!filter) return Error{"rig instance: filter: " + filter.error().message};
   auto collider = SphereCollider::create(rig.sphere_regions, rig.sphere_joints, std::move(filter).value());
   if (!collider) return Error{"rig instance: spheres: " + collider.error().message};
+  if (options.offsets && !rig.contact_offsets.empty())
+    if (Status s = collider.value().set_offsets(rig.contact_offsets); !s)
+      return Error{"rig instance: contact offsets: " + s.message()};
 
   RigInstance out;
   out.rig_ = &rig;

@@ -1,12 +1,12 @@
 // The runtime rig file (.sphr): the binding plus the skin, joints and regions it needs.
 #include "spherig/sphere_rig.h"
 
-#include <bit>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <iterator>
 
+#include "spherig/byte_stream.h"
 #include "spherig/collision_filter.h"
 
 namespace spherig {
@@ -20,97 +20,7 @@ bool finite(const glm::mat4& m) {
   return true;
 }
 
-class Writer {
- public:
-  void u8(uint8_t v) { bytes.push_back(v); }
-  void u16(uint16_t v) { u8(uint8_t(v)), u8(uint8_t(v >> 8)); }
-  void u32(uint32_t v) {
-    for (int i = 0; i < 4; ++i) u8(uint8_t(v >> (8 * i)));
-  }
-  void u64(uint64_t v) {
-    for (int i = 0; i < 8; ++i) u8(uint8_t(v >> (8 * i)));
-  }
-  void f32(float v) { u32(std::bit_cast<uint32_t>(v)); }
-  void vec3(const glm::vec3& v) { f32(v.x), f32(v.y), f32(v.z); }
-  void mat4(const glm::mat4& m) {
-    for (int c = 0; c < 4; ++c)
-      for (int r = 0; r < 4; ++r) f32(m[c][r]);
-  }
-  void str(const std::string& s) {
-    u32(uint32_t(s.size()));
-    bytes.insert(bytes.end(), s.begin(), s.end());
-  }
-  std::vector<uint8_t> bytes;
-};
-
-// Bounds-checked: reading past the end sets failed() and yields zeros.
-class Reader {
- public:
-  explicit Reader(std::span<const uint8_t> b) : bytes_(b) {}
-  bool take(size_t n) {
-    if (failed_ || bytes_.size() - at_ < n) return failed_ = true, false;
-    return true;
-  }
-  uint8_t u8() { return take(1) ? bytes_[at_++] : 0; }
-  uint16_t u16() {
-    const uint16_t lo = u8();
-    return uint16_t(lo | (uint16_t(u8()) << 8));
-  }
-  uint32_t u32() {
-    uint32_t v = 0;
-    for (int i = 0; i < 4; ++i) v |= uint32_t(u8()) << (8 * i);
-    return v;
-  }
-  uint64_t u64() {
-    uint64_t v = 0;
-    for (int i = 0; i < 8; ++i) v |= uint64_t(u8()) << (8 * i);
-    return v;
-  }
-  float f32() { return std::bit_cast<float>(u32()); }
-  glm::vec3 vec3() {
-    const float x = f32(), y = f32();
-    return {x, y, f32()};
-  }
-  glm::mat4 mat4() {
-    glm::mat4 m;
-    for (int c = 0; c < 4; ++c)
-      for (int r = 0; r < 4; ++r) m[c][r] = f32();
-    return m;
-  }
-  std::string str() {
-    const uint32_t n = u32();
-    if (!take(n)) return {};
-    std::string s(reinterpret_cast<const char*>(bytes_.data() + at_), n);
-    at_ += n;
-    return s;
-  }
-  std::span<const uint8_t> blob(size_t n) {
-    if (!take(n)) return {};
-    const auto out = bytes_.subspan(at_, n);
-    at_ += n;
-    return out;
-  }
-  // True when `count` items of at least `bytes_each` bytes can still be there (guards resizes).
-  bool fits(uint64_t count, uint64_t bytes_each) {
-    if (failed_ || count > (bytes_.size() - at_) / bytes_each) return failed_ = true, false;
-    return true;
-  }
-  bool failed() const { return failed_; }
-  size_t remaining() const { return bytes_.size() - at_; }
-
- private:
-  std::span<const uint8_t> bytes_;
-  size_t at_ = 0;
-  bool failed_ = false;
-};
-
 constexpr uint8_t kMagic[4] = {'S', 'P', 'H', 'R'};
-
-uint64_t fnv1a(std::span<const uint8_t> b) {
-  uint64_t h = 0xCBF29CE484222325ull;
-  for (uint8_t c : b) h = (h ^ c) * 0x100000001B3ull;
-  return h;
-}
 
 }  // namespace
 
@@ -154,11 +64,17 @@ Status validate_rig(const SphereRig& rig) {
                    " out of range"};
   }
   if (!(rig.diagonal > 0.0f) || !std::isfinite(rig.diagonal)) return Error{"rig: diagonal must be finite and > 0"};
+  if (!rig.contact_offsets.empty() && rig.contact_offsets.size() != spheres)
+    return Error{"rig: " + std::to_string(rig.contact_offsets.size()) + " contact offsets for " +
+                 std::to_string(spheres) + " spheres"};
+  for (size_t s = 0; s < rig.contact_offsets.size(); ++s)
+    if (!std::isfinite(rig.contact_offsets[s]))
+      return Error{"rig: contact_offsets[" + std::to_string(s) + "] is not finite"};
   return {};
 }
 
 std::vector<uint8_t> serialize_rig(const SphereRig& rig) {
-  Writer w;
+  ByteWriter w;
   for (uint8_t c : kMagic) w.u8(c);
   w.u32(kRigFormatVersion);
   w.u32(rig.influences);
@@ -176,25 +92,28 @@ std::vector<uint8_t> serialize_rig(const SphereRig& rig) {
   for (int32_t p : rig.region_parents) w.u32(uint32_t(p));
   for (uint32_t r : rig.sphere_regions) w.u32(r);
   for (uint32_t j : rig.sphere_joints) w.u32(j);
+  w.u32(uint32_t(rig.contact_offsets.size()));
+  for (float o : rig.contact_offsets) w.f32(o);
   const std::vector<uint8_t> binding = serialize_binding(rig.binding);
   w.u64(binding.size());
   w.bytes.insert(w.bytes.end(), binding.begin(), binding.end());
-  w.u64(fnv1a(w.bytes));
+  w.u64(fnv1a64(w.bytes));
   return std::move(w.bytes);
 }
 
 Result<SphereRig> deserialize_rig(std::span<const uint8_t> bytes) {
   if (bytes.size() < 4 + 4 + 8) return Error{"rig file: " + std::to_string(bytes.size()) + " bytes, too short"};
   if (std::memcmp(bytes.data(), kMagic, 4) != 0) return Error{"rig file: bad magic (not an SPHR file)"};
-  Reader r(bytes.subspan(4));
+  ByteReader r(bytes.subspan(4));
   const uint32_t version = r.u32();
   if (version != kRigFormatVersion)
     return Error{"rig file: format version " + std::to_string(version) + ", this build reads " +
-                 std::to_string(kRigFormatVersion)};
+                 std::to_string(kRigFormatVersion) +
+                 (version < kRigFormatVersion ? " (written before the contact offsets: re-run spherig fit)" : "")};
   const auto body = bytes.first(bytes.size() - 8);
-  if (Reader(bytes.subspan(bytes.size() - 8)).u64() != fnv1a(body))
+  if (ByteReader(bytes.subspan(bytes.size() - 8)).u64() != fnv1a64(body))
     return Error{"rig file: checksum mismatch (truncated or corrupt)"};
-  Reader b(body.subspan(8));
+  ByteReader b(body.subspan(8));
   SphereRig rig;
   rig.influences = b.u32();
   const uint32_t vertices = b.u32(), joints = b.u32(), regions = b.u32(), spheres = b.u32();
@@ -222,6 +141,11 @@ Result<SphereRig> deserialize_rig(std::span<const uint8_t> bytes) {
   for (auto& x : rig.sphere_regions) x = b.u32();
   rig.sphere_joints.resize(spheres);
   for (auto& x : rig.sphere_joints) x = b.u32();
+  const uint32_t offsets = b.u32();
+  if (offsets != 0 && offsets != spheres)
+    return Error{"rig file: " + std::to_string(offsets) + " contact offsets for " + std::to_string(spheres) + " spheres"};
+  rig.contact_offsets.resize(offsets);
+  for (auto& o : rig.contact_offsets) o = b.f32();
   const uint64_t blob_size = b.u64();
   if (b.failed() || blob_size != b.remaining())
     return Error{"rig file: sizes do not add up (" + std::to_string(b.remaining()) + " bytes left for the binding)"};

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <ostream>
 #include <set>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -11,6 +13,13 @@
 #include "spherig/sphere_refit.h"
 
 namespace spherig {
+
+// Parameters print as their fields, not as bytes.
+void PrintTo(const BindOptions& o, std::ostream* os) {
+  *os << "{level_points " << o.level_points << ", gap_points " << o.gap_points << ", snap_to_vertices "
+      << o.snap_to_vertices << ", min_ball_per_frame " << o.min_ball_per_frame << "}";
+}
+
 namespace {
 
 std::vector<Sphere> refit_at_bind(const SphereBinding& b, const TriangleMesh& mesh) {
@@ -40,9 +49,18 @@ TEST_P(SphereBindingOptions, BindPoseRefitReproducesTheRestSpheresBitExact) {
   EXPECT_EQ(exact, out.size()) << exact << " of " << out.size() << " bit-exact";
 }
 
+// Test names from the options, e.g. "Level6Gap2SnapAffine" ("All" for 0 = every contact).
+std::string binding_name(const ::testing::TestParamInfo<BindOptions>& info) {
+  const auto count = [](uint32_t n) { return n == 0 ? std::string("All") : std::to_string(n); };
+  const BindOptions& o = info.param;
+  return "Level" + count(o.level_points) + "Gap" + count(o.gap_points) + (o.snap_to_vertices ? "Snap" : "Triangle") +
+         (o.min_ball_per_frame ? "Welzl" : "Affine");
+}
+
 INSTANTIATE_TEST_SUITE_P(EveryContactAndReduced, SphereBindingOptions,
                          ::testing::Values(kEveryContact, BindOptions{}, BindOptions{3, 1, true, false},
-                                           BindOptions{4, 3, false, true}));
+                                           BindOptions{4, 3, false, true}),
+                         binding_name);
 
 TEST(SphereBinding, ReducedBindingKeepsFewSpreadPointsSnappedToCorners) {
   const auto ch = test::bound_character(40, 20, 11);

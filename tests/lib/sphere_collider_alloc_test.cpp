@@ -1,6 +1,7 @@
 // Steady-state queries allocate nothing (global operator new counted by tests/support).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <vector>
 
 #include "lib/test_collision.h"
@@ -42,6 +43,33 @@ TEST(SphereColliderAllocations, SteadyStateQueriesAllocateNothing) {
     }
     const uint64_t allocations = test::allocation_count() - before;
     EXPECT_EQ(allocations, 0u);
+    EXPECT_GT(found, 0u);
+  }
+}
+
+TEST(SphereColliderAllocations, ACopysFirstQueriesAllocateNothing) {
+  // A copy (constructed or assigned) keeps the scratch sized at create: no warm-up frame.
+  test::SphereLayout l = test::body_layout(300, 1);
+  const CollisionFilter filter = CollisionFilter::create(test::kHumanoidParents).value();
+  const SphereCollider original = SphereCollider::create(l.regions, l.joints, filter).value();
+  SphereCollider constructed(original);
+  SphereCollider assigned;
+  assigned = original;
+  for (SphereCollider* c : {&constructed, &assigned}) {
+    std::vector<Contact> contacts(c->contact_bound());
+    std::vector<RegionPairContact> summary(c->region_pair_bound());
+    // One sphere of each region of the first tested pair moved onto the other: a contact.
+    std::vector<Sphere> frame = l.spheres;
+    const RegionPair pair = c->filter().allowed_pairs().front();
+    const auto in = [&](uint32_t region) {
+      return uint32_t(std::find(l.regions.begin(), l.regions.end(), region) - l.regions.begin());
+    };
+    frame[in(pair.b)].center = frame[in(pair.a)].center;
+    uint64_t found = 0;
+    const uint64_t before = test::allocation_count();
+    for (ContactMode mode : {ContactMode::kDeepestPerRegionPair, ContactMode::kAll, ContactMode::kAny})
+      found += c->collide_self(frame, {.mode = mode}, contacts, summary).value().contacts_found;
+    EXPECT_EQ(test::allocation_count() - before, 0u);
     EXPECT_GT(found, 0u);
   }
 }

@@ -11,6 +11,7 @@
 
 #include <gtest/gtest.h>
 
+#include "skinning/humanoid_fixture.h"
 #include "spherig/gltf_loader.h"
 #include "spherig/metrics.h"
 #include "spherig/skinning.h"
@@ -21,35 +22,15 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Fitted {
-  Character character;
-  CharacterFit fit;
-  float diagonal = 0.0f;
-};
+using Fitted = test::FittedCharacter;
+using test::fit_file;
 
-Fitted fit_file(const std::string& path) {
-  Fitted f;
-  auto c = load_character(path);
-  EXPECT_TRUE(c.ok()) << c.error().message;
-  if (!c) return f;
-  f.character = std::move(c).value();
-  auto fit = fit_character(f.character, CharacterFitOptions{});
-  EXPECT_TRUE(fit.ok()) << fit.error().message;
-  if (!fit) return f;
-  f.fit = std::move(fit).value();
-  f.diagonal = f.fit.body.diagonal;
-  return f;
-}
-
-const Fitted& humanoid() {
-  static const Fitted f = fit_file(std::string(SPHERIG_DATA_DIR) + "/humanoid.glb");
-  return f;
-}
+const Fitted& humanoid() { return test::fitted_humanoid(); }
 
 CharacterRefit make_refit(const Fitted& f, RefitMode mode) {
   CharacterRefitOptions options;
   options.mode = mode;
-  options.refine.diagonal = f.diagonal;
+  options.refine.diagonal = f.fit.body.diagonal;
   auto r = CharacterRefit::create(f.character, f.fit, options);
   EXPECT_TRUE(r.ok()) << r.error().message;
   return std::move(r).value();
@@ -97,7 +78,7 @@ double worst_penetration_over_clips(const Fitted& f, RefitMode mode) {
     }
   }
   EXPECT_GT(frames, 0u);
-  return worst / f.diagonal;
+  return worst / f.fit.body.diagonal;
 }
 
 std::vector<glm::mat4> identity_skinning(const Character& c) { return std::vector<glm::mat4>(c.slots.size(), glm::mat4(1.0f)); }
@@ -111,7 +92,7 @@ TEST(CharacterRefit, ReproducesTheRestSpheresAtTheBindPose) {
     CharacterRefit refit = make_refit(f, mode);
     ASSERT_TRUE(refit.update(identity_skinning(f.character)).ok());
     ASSERT_EQ(refit.spheres().size(), f.fit.body.set.spheres.size());
-    const float tolerance = mode == RefitMode::kRigid ? 0.0f : 1e-6f * f.diagonal;
+    const float tolerance = mode == RefitMode::kRigid ? 0.0f : 1e-6f * f.fit.body.diagonal;
     for (size_t k = 0; k < refit.spheres().size(); ++k) {
       const Sphere& want = f.fit.body.set.spheres[k].sphere;
       EXPECT_LE(glm::distance(refit.spheres()[k].center, want.center), tolerance) << "sphere " << k;
@@ -127,8 +108,8 @@ TEST(CharacterRefit, RestPoseWithoutClipGivesTheRestSpheresToRounding) {
   ASSERT_TRUE(refit.update(nullptr, 0.0f).ok());
   for (size_t k = 0; k < refit.spheres().size(); ++k) {
     const Sphere& want = f.fit.body.set.spheres[k].sphere;
-    EXPECT_LT(glm::distance(refit.spheres()[k].center, want.center), 1e-5f * f.diagonal) << "sphere " << k;
-    EXPECT_NEAR(refit.spheres()[k].radius, want.radius, 1e-5f * f.diagonal) << "sphere " << k;
+    EXPECT_LT(glm::distance(refit.spheres()[k].center, want.center), 1e-5f * f.fit.body.diagonal) << "sphere " << k;
+    EXPECT_NEAR(refit.spheres()[k].radius, want.radius, 1e-5f * f.fit.body.diagonal) << "sphere " << k;
   }
 }
 
@@ -201,10 +182,10 @@ TEST(CharacterRefit, RigidBaselineIsTheRestSphereMovedByItsJointsSkinningMatrix)
       EXPECT_EQ(f.character.slots[slot].node, f.fit.sphere_joint[k]);
       const Sphere& rest = f.fit.body.set.spheres[k].sphere;
       const glm::vec3 want = glm::vec3(refit.pose().skinning[slot] * glm::vec4(rest.center, 1.0f));
-      EXPECT_LT(glm::distance(refit.spheres()[k].center, want), 1e-6f * f.diagonal) << "sphere " << k;
-      EXPECT_NEAR(refit.spheres()[k].radius, rest.radius, 1e-6f * f.diagonal) << "sphere " << k;
+      EXPECT_LT(glm::distance(refit.spheres()[k].center, want), 1e-6f * f.fit.body.diagonal) << "sphere " << k;
+      EXPECT_NEAR(refit.spheres()[k].radius, rest.radius, 1e-6f * f.fit.body.diagonal) << "sphere " << k;
       if (!clip) {
-        EXPECT_LT(glm::distance(refit.spheres()[k].center, rest.center), 1e-5f * f.diagonal);
+        EXPECT_LT(glm::distance(refit.spheres()[k].center, rest.center), 1e-5f * f.fit.body.diagonal);
       }
     }
   }

@@ -173,7 +173,8 @@ TEST_P(ClipAuthorMpfb2, ContactsHappenOnTheMpfb2Rig) {
   expect_authored_contacts(ch.value(), "MPFB2 " + name);
 }
 
-INSTANTIATE_TEST_SUITE_P(Rigs, ClipAuthorMpfb2, ::testing::Values("game_engine", "default"));
+INSTANTIATE_TEST_SUITE_P(Rigs, ClipAuthorMpfb2, ::testing::Values("game_engine", "default"),
+                         [](const ::testing::TestParamInfo<const char*>& rig) { return std::string(rig.param); });
 
 TEST(ClipAuthor, IsDeterministic) {
   auto ch = load_character(kHumanoid);

@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "skinning/humanoid_fixture.h"
 #include "spherig/character_fit.h"
 #include "spherig/character_refit.h"
 #include "spherig/gltf_loader.h"
@@ -21,14 +22,7 @@
 namespace spherig {
 namespace {
 
-const Character& humanoid() {
-  static const Character c = [] {
-    auto r = load_character(std::string(SPHERIG_DATA_DIR) + "/humanoid.glb");
-    EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error().message);
-    return r.ok() ? std::move(r).value() : Character{};
-  }();
-  return c;
-}
+const Character& humanoid() { return test::humanoid_character(); }
 
 // The fit's outputs as bytes: the sphere file JSON and the serialised binding.
 std::pair<std::string, std::vector<uint8_t>> fit_bytes(uint32_t build_threads) {

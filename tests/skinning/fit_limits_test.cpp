@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "skinning/humanoid_fixture.h"
 #include "skinning/refit_invariants.h"
 #include "spherig/character_fit.h"
 #include "spherig/character_refit.h"
@@ -18,14 +19,7 @@
 namespace spherig {
 namespace {
 
-const Character& humanoid() {
-  static const Character c = [] {
-    auto r = load_character(std::string(SPHERIG_DATA_DIR) + "/humanoid.glb");
-    EXPECT_TRUE(r.ok()) << (r.ok() ? "" : r.error().message);
-    return r.ok() ? std::move(r).value() : Character{};
-  }();
-  return c;
-}
+const Character& humanoid() { return test::humanoid_character(); }
 
 float diagonal() { return bounding_box_diagonal(humanoid().bind_mesh); }
 

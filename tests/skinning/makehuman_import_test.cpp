@@ -268,7 +268,8 @@ TEST_P(MakeHumanMpfb2, ImportsClosedNormalisedAndReproducesTheBindPose) {
   EXPECT_LT(worst, 0.06 * diagonal(ch.bind_mesh)) << "default positions differ from the vertex-defined heads";
 }
 
-INSTANTIATE_TEST_SUITE_P(Rigs, MakeHumanMpfb2, ::testing::Values("game_engine", "default"));
+INSTANTIATE_TEST_SUITE_P(Rigs, MakeHumanMpfb2, ::testing::Values("game_engine", "default"),
+                         [](const ::testing::TestParamInfo<const char*>& rig) { return std::string(rig.param); });
 
 // Bad input: the message names the file and the line or key.
 std::string write(const std::filesystem::path& dir, const std::string& name, const std::string& text) {

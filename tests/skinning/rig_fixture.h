@@ -1,4 +1,5 @@
-// The default character, fitted once per test process, and its rig (shared by the runtime tests).
+// The default character, fitted once per test process (humanoid_fixture.h), and its rig (shared
+// by the runtime tests).
 #pragma once
 
 #include <cmath>
@@ -8,6 +9,7 @@
 
 #include <gtest/gtest.h>
 
+#include "skinning/humanoid_fixture.h"
 #include "spherig/character_fit.h"
 #include "spherig/character_rig.h"
 #include "spherig/contact.h"
@@ -26,20 +28,15 @@ struct RigFixture {
 inline const RigFixture& humanoid_rig() {
   static const RigFixture f = [] {
     RigFixture out;
-    auto c = load_character(std::string(SPHERIG_DATA_DIR) + "/humanoid.glb");
-    EXPECT_TRUE(c.ok()) << c.error().message;
-    if (!c) return out;
-    out.character = std::move(c).value();
-    auto fit = fit_character(out.character, CharacterFitOptions{});
-    EXPECT_TRUE(fit.ok()) << fit.error().message;
-    if (!fit) return out;
-    out.fit = std::move(fit).value();
+    FittedCharacter fitted = fit_file(humanoid_path());
+    if (!fitted.ok) return out;
+    out.character = std::move(fitted.character);
+    out.fit = std::move(fitted.fit);
     auto binding = bind_spheres(out.character.bind_mesh, out.fit.body.set);
     EXPECT_TRUE(binding.ok()) << binding.error().message;
     if (!binding) return out;
-    std::vector<uint32_t> regions;
-    for (const FittedSphere& s : out.fit.body.set.spheres) regions.push_back(s.region);
-    auto rig = make_sphere_rig(out.character, binding.value(), out.fit.sphere_joint, regions, out.fit.regions);
+    auto rig = make_sphere_rig(out.character, binding.value(), out.fit.sphere_joint, fitted.sphere_region,
+                               out.fit.regions);
     EXPECT_TRUE(rig.ok()) << rig.error().message;
     if (!rig) return out;
     out.rig = std::move(rig).value();

@@ -80,7 +80,9 @@ TEST(RigInstance, RigidModeGivesCharacterRefitsRigidSpheresBitForBit) {
   expect_same_refit(RefitMode::kRigid, RigRefit::kRigid, JointSpace::kSkinning);
 }
 
-TEST(RigInstance, ContactsEqualSelfCollisionsBitForBit) {
+// The rig's contact offsets applied (the default) against a SelfCollision calibrated on the
+// rest spheres (p90, as make_sphere_rig), and none against an uncalibrated one.
+void expect_same_contacts(bool offsets) {
   const auto& f = humanoid_rig();
   ASSERT_TRUE(f.ok);
   std::vector<uint32_t> sphere_region;
@@ -88,7 +90,22 @@ TEST(RigInstance, ContactsEqualSelfCollisionsBitForBit) {
   auto reference = SelfCollision::create(f.character, f.fit.regions, f.fit.triangle_region, sphere_region,
                                          f.fit.sphere_joint);
   ASSERT_TRUE(reference.ok()) << reference.error().message;
-  RigInstance instance = make_instance(f.rig);
+  RigOptions options;
+  options.offsets = offsets;
+  RigInstance instance = make_instance(f.rig, options);
+  if (offsets) {
+    auto refit = CharacterRefit::create(f.character, f.fit, CharacterRefitOptions{});
+    ASSERT_TRUE(refit.ok()) << refit.error().message;
+    ASSERT_TRUE(refit.value().update(nullptr, 0.0f));
+    auto calibrated = reference.value().calibrate(refit.value().spheres(), SurfaceOffset::kP90);
+    ASSERT_TRUE(calibrated.ok()) << calibrated.error().message;
+    ASSERT_EQ(calibrated.value(), f.rig.contact_offsets);
+    bool any = false;
+    for (float o : f.rig.contact_offsets) any = any || o != 0.0f;
+    EXPECT_TRUE(any) << "every offset is 0: the offsets tested nothing";
+  }
+  EXPECT_EQ(std::vector<float>(instance.collider().offsets().begin(), instance.collider().offsets().end()),
+            std::vector<float>(reference.value().offsets().begin(), reference.value().offsets().end()));
   Pose pose = make_pose(f.character);
   uint64_t contacts = 0;
   for (const Clip& clip : f.character.clips)
@@ -108,6 +125,10 @@ TEST(RigInstance, ContactsEqualSelfCollisionsBitForBit) {
     }
   EXPECT_GT(contacts, 0u) << "no clip frame has a contact: the comparison tested nothing";
 }
+
+TEST(RigInstance, ContactsEqualSelfCollisionsBitForBit) { expect_same_contacts(true); }
+
+TEST(RigInstance, WithoutOffsetsContactsEqualUncalibratedSelfCollisionsBitForBit) { expect_same_contacts(false); }
 
 TEST(RigInstance, BindPoseGivesTheRestSpheresToRounding) {
   // Identity matrices: LBS blends K copies of each bind position with weights that sum to 1
@@ -148,6 +169,31 @@ TEST(RigInstance, AFrameAllocatesNothing) {
       ASSERT_EQ(after, before) << "t=" << t;
     }
   }
+}
+
+TEST(RigInstance, ACopyUpdatesLikeTheOriginalWithoutAllocating) {
+  const auto& f = humanoid_rig();
+  ASSERT_TRUE(f.ok);
+  RigInstance original = make_instance(f.rig);
+  RigInstance copy(original);
+  Pose pose = make_pose(f.character);
+  uint64_t contacts = 0;
+  for (const Clip& clip : f.character.clips)
+    for (float t : frame_times(clip, 30.0)) {
+      sample_pose(f.character, &clip, t, TimeWrap::kClamp, pose);
+      ASSERT_TRUE(original.update(pose.skinning));
+      const uint64_t before = test::allocation_count();
+      const Status s = copy.update(pose.skinning);
+      ASSERT_EQ(test::allocation_count(), before) << "t=" << t;
+      ASSERT_TRUE(s.ok()) << s.message();
+      for (size_t k = 0; k < original.spheres().size(); ++k)
+        ASSERT_TRUE(same_bits(copy.spheres()[k], original.spheres()[k])) << "t=" << t << " sphere " << k;
+      ASSERT_EQ(copy.contacts().size(), original.contacts().size()) << "t=" << t;
+      for (size_t i = 0; i < original.contacts().size(); ++i)
+        ASSERT_TRUE(test::same_geometry(copy.contacts()[i], original.contacts()[i])) << "t=" << t;
+      contacts += copy.contacts().size();
+    }
+  EXPECT_GT(contacts, 0u);
 }
 
 TEST(RigInstance, InstancesOfOneRigAreIndependent) {

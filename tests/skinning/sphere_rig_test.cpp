@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "rig_fixture.h"
+#include "spherig/byte_stream.h"
 #include "spherig/sphere_file.h"
 #include "support/scratch_dir.h"
 
@@ -16,15 +17,9 @@ namespace {
 
 using test::humanoid_rig;
 
-uint64_t fnv1a(std::span<const uint8_t> b) {
-  uint64_t h = 0xCBF29CE484222325ull;
-  for (uint8_t c : b) h = (h ^ c) * 0x100000001B3ull;
-  return h;
-}
-
 // Rewrites the trailing checksum so that a hand-edited file passes it.
 void reseal(std::vector<uint8_t>& bytes) {
-  const uint64_t h = fnv1a(std::span(bytes).first(bytes.size() - 8));
+  const uint64_t h = fnv1a64(std::span(bytes).first(bytes.size() - 8));
   for (int i = 0; i < 8; ++i) bytes[bytes.size() - 8 + i] = uint8_t(h >> (8 * i));
 }
 
@@ -63,6 +58,14 @@ TEST(SphereRig, FileRoundTripsBitForBit) {
   EXPECT_EQ(serialize_binding(back.value().binding), serialize_binding(f.rig.binding));
   EXPECT_EQ(back.value().joint_names, f.rig.joint_names);
   EXPECT_EQ(back.value().region_parents, f.rig.region_parents);
+  ASSERT_EQ(f.rig.contact_offsets.size(), f.rig.sphere_count());
+  EXPECT_EQ(back.value().contact_offsets, f.rig.contact_offsets);
+  // A rig without offsets (hand-made) round-trips too.
+  SphereRig bare = f.rig;
+  bare.contact_offsets.clear();
+  auto bare_back = deserialize_rig(serialize_rig(bare));
+  ASSERT_TRUE(bare_back.ok()) << bare_back.error().message;
+  EXPECT_TRUE(bare_back.value().contact_offsets.empty());
 }
 
 TEST(SphereRig, SphereFileRigEqualsTheFitsRig) {
@@ -127,6 +130,11 @@ TEST(SphereRig, RejectsBadMagicAndVersion) {
   version[4] = 99;
   reseal(version);
   EXPECT_NE(deserialize_rig(version).error().message.find("version 99"), std::string::npos);
+  // Version 1 (before the contact offsets) says what to do.
+  version[4] = 1;
+  reseal(version);
+  EXPECT_NE(deserialize_rig(version).error().message.find("re-run spherig fit"), std::string::npos)
+      << deserialize_rig(version).error().message;
 }
 
 TEST(SphereRig, RejectsHugeCountsWithAValidChecksum) {
@@ -183,6 +191,12 @@ TEST(SphereRig, ValidateNamesEachProblem) {
   rig = f.rig;
   rig.binding.margins[0] = -1.0f;
   expect(rig, "binding: sphere");
+  rig = f.rig;
+  rig.contact_offsets[3] = NAN;
+  expect(rig, "contact_offsets[3]");
+  rig = f.rig;
+  rig.contact_offsets.pop_back();
+  expect(rig, "contact offsets for");
 }
 
 }  // namespace

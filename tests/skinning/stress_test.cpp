@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include "skinning/humanoid_fixture.h"
 #include "skinning/refit_invariants.h"
 #include "skinning/stress_poses.h"
 #include "spherig/character_fit.h"
@@ -28,28 +29,9 @@
 namespace spherig {
 namespace {
 
-struct Fitted {
-  Character character;
-  CharacterFit fit;
-  std::vector<uint32_t> sphere_region;
-};
+using Fitted = test::FittedCharacter;
 
-const Fitted& humanoid() {
-  static const Fitted f = [] {
-    Fitted out;
-    auto c = load_character(std::string(SPHERIG_DATA_DIR) + "/humanoid.glb");
-    EXPECT_TRUE(c.ok()) << c.error().message;
-    if (!c) return out;
-    out.character = std::move(c).value();
-    auto fit = fit_character(out.character, CharacterFitOptions{});
-    EXPECT_TRUE(fit.ok()) << fit.error().message;
-    if (!fit) return out;
-    out.fit = std::move(fit).value();
-    for (const FittedSphere& s : out.fit.body.set.spheres) out.sphere_region.push_back(s.region);
-    return out;
-  }();
-  return f;
-}
+const Fitted& humanoid() { return test::fitted_humanoid(); }
 
 CharacterRefit make_refit(const Fitted& f, RefitMode mode) {
   CharacterRefitOptions options;

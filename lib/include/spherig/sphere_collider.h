@@ -122,6 +122,9 @@ class SphereCollider {
   // Tests every sphere of slot's lower region (with kRegionBoxes: those whose box meets the
   // other region's box) against every sphere of the higher one; false when a kAny query stops.
   bool sweep(uint32_t slot, bool cull, Sink& sink);
+  // One sphere contact a < b of `slot`: its pair's tally and, unless only the deepest per pair
+  // is wanted, the contact itself; false when a kAny query has its contact.
+  bool record(uint32_t slot, uint32_t a, uint32_t b, Sink& sink);
 
   CollisionFilter filter_;
   BroadPhase broad_phase_ = BroadPhase::kRegionBoxes;
@@ -141,7 +144,10 @@ class SphereCollider {
   std::vector<float> x_, y_, z_, reach_, packed_;
   std::vector<float> region_lo_, region_hi_;
   std::vector<PairState> pairs_;
-  std::vector<uint32_t> touched_;  // slots with contacts this query, in slot order
+  // Slots with contacts this query, in slot order: the first touched_count_ of touched_. Sized
+  // (not reserved) at create, so a copied collider keeps room for every slot.
+  std::vector<uint32_t> touched_;
+  uint32_t touched_count_ = 0;
 };
 
 }  // namespace spherig

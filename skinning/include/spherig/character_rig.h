@@ -6,11 +6,13 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "spherig/character.h"
 #include "spherig/character_fit.h"
 #include "spherig/regions.h"
 #include "spherig/result.h"
+#include "spherig/self_collision.h"
 #include "spherig/sphere_binding.h"
 #include "spherig/sphere_rig.h"
 
@@ -19,11 +21,24 @@ namespace spherig {
 // The rig of `binding` on `character`: the skin of its bound vertices, every skin slot as a
 // joint (named after its skeleton node), the region tree of `regions`, per sphere its region
 // (an index into regions.regions) and its joint (the first slot of skeleton node
-// sphere_joint[k]). diagonal = D of the bind mesh. Errors: an invalid binding or a bound
-// vertex out of range, size mismatches, a region out of range, a node that no slot uses.
+// sphere_joint[k]). diagonal = D of the bind mesh; contact_offsets from rig_contact_offsets
+// (kP90). `regions` must be character_regions(character) (what fit_character and
+// load_spheres use). Errors: an invalid binding or a bound vertex out of range, size
+// mismatches, a region out of range or other regions, a node that no slot uses, those of
+// rig_contact_offsets.
 Result<SphereRig> make_sphere_rig(const Character& character, const SphereBinding& binding,
                                   std::span<const uint32_t> sphere_joint, std::span<const uint32_t> sphere_region,
                                   const RegionMap& regions);
+
+// Per-sphere contact offsets (model units, sphere order) of `binding` on `character`:
+// SelfCollision::calibrate (self_collision.h, default SelfCollisionOptions) on the spheres of
+// the closed-form refit at the rest pose. sphere_joint are skeleton nodes, sphere_region index
+// character_regions(character). kNone gives zeros. Errors: those of SelfCollision::create,
+// CharacterRefit::create and calibrate.
+Result<std::vector<float>> rig_contact_offsets(const Character& character, const SphereBinding& binding,
+                                               std::span<const uint32_t> sphere_joint,
+                                               std::span<const uint32_t> sphere_region,
+                                               SurfaceOffset method = SurfaceOffset::kP90);
 
 // Fits `character` (fit_character), binds the spheres and makes their rig.
 Result<SphereRig> fit_sphere_rig(const Character& character, const CharacterFitOptions& options = {});

@@ -7,9 +7,8 @@
 // Needs only a SphereRig (sphere_rig.h): no glTF, no tinygltf. Everything is sized at
 // create(): update() allocates nothing. Distinct instances share nothing mutable, so
 // different threads may update different instances at once (crowd.h does); one instance is
-// not thread-safe. Instances move but do not copy (create one per character: a copy would
-// lose the scratch capacity reserved at create and allocate in its first frames); the rig must
-// outlive them.
+// not thread-safe. Instances move and copy (a copy keeps every buffer's size, so its frames
+// allocate nothing either, and it shares only the rig); the rig must outlive them.
 #pragma once
 
 #include <cstdint>
@@ -47,6 +46,7 @@ struct RigOptions {
   bool query = true;                       // run the self-collision query in update()
   ContactMode contacts = ContactMode::kDeepestPerRegionPair;  // sphere_collider.h; as SelfCollision
   float margin = 0.0f;                     // contact margin, fraction of rig.diagonal (>= 0)
+  bool offsets = true;                     // apply rig.contact_offsets (false: contact iff overlap)
   uint32_t hops = kDefaultFilterHops;      // region pairs within this many tree edges are not tested
   std::vector<std::string> include;        // "a:b" region names tested even within `hops`
   std::vector<std::string> exclude;        // "a:b" region names never tested
@@ -60,8 +60,8 @@ class RigInstance {
   static Result<RigInstance> create(const SphereRig& rig, const RigOptions& options = {});
   RigInstance(RigInstance&&) noexcept = default;
   RigInstance& operator=(RigInstance&&) noexcept = default;
-  RigInstance(const RigInstance&) = delete;
-  RigInstance& operator=(const RigInstance&) = delete;
+  RigInstance(const RigInstance&) = default;
+  RigInstance& operator=(const RigInstance&) = default;
 
   // This frame's input, one matrix per rig joint (rig.joint_names order), in options().space.
   // Write it before update(); it keeps its values across frames.
