@@ -24,25 +24,10 @@ namespace fs = std::filesystem;
 
 using Fitted = test::FittedCharacter;
 using test::fit_file;
+using test::frame_times;
+using test::make_refit;
 
 const Fitted& humanoid() { return test::fitted_humanoid(); }
-
-CharacterRefit make_refit(const Fitted& f, RefitMode mode) {
-  CharacterRefitOptions options;
-  options.mode = mode;
-  options.refine.diagonal = f.fit.body.diagonal;
-  auto r = CharacterRefit::create(f.character, f.fit, options);
-  EXPECT_TRUE(r.ok()) << r.error().message;
-  return std::move(r).value();
-}
-
-// Frames of a clip at `fps`: t = start + k / fps up to the end.
-std::vector<float> frame_times(const Clip& clip, double fps) {
-  std::vector<float> t;
-  const uint32_t n = uint32_t(std::floor(double(clip.duration) * fps + 1e-6)) + 1;
-  for (uint32_t k = 0; k < n; ++k) t.push_back(float(double(clip.start) + k / fps));
-  return t;
-}
 
 // Largest penetration (model units, > 0 = outside) of a defining point, rebuilt from the
 // full-mesh skin of the frame, beyond its slack.

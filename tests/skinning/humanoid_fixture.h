@@ -2,6 +2,7 @@
 // per test process: the fixture the skinning, runtime and reliability tests share.
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -9,6 +10,7 @@
 
 #include "spherig/character.h"
 #include "spherig/character_fit.h"
+#include "spherig/character_refit.h"
 #include "spherig/gltf_loader.h"
 
 namespace spherig::test {
@@ -52,6 +54,24 @@ inline FittedCharacter fit_file(const std::string& path) {
 inline const FittedCharacter& fitted_humanoid() {
   static const FittedCharacter f = fit_file(humanoid_path());
   return f;
+}
+
+// Frames of a clip at `fps`: t = start + k / fps up to the end.
+inline std::vector<float> frame_times(const Clip& clip, double fps) {
+  std::vector<float> t;
+  const uint32_t n = uint32_t(std::floor(double(clip.duration) * fps + 1e-6)) + 1;
+  for (uint32_t k = 0; k < n; ++k) t.push_back(float(double(clip.start) + k / fps));
+  return t;
+}
+
+// The refit of `f`'s fit in `mode` (Ceres scaled by the fit's D).
+inline CharacterRefit make_refit(const FittedCharacter& f, RefitMode mode) {
+  CharacterRefitOptions options;
+  options.mode = mode;
+  options.refine.diagonal = f.fit.body.diagonal;
+  auto r = CharacterRefit::create(f.character, f.fit, options);
+  EXPECT_TRUE(r.ok()) << r.error().message;
+  return std::move(r).value();
 }
 
 }  // namespace spherig::test

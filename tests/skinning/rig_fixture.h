@@ -46,14 +46,6 @@ inline const RigFixture& humanoid_rig() {
   return f;
 }
 
-// Frames of a clip at `fps`: t = start + k / fps up to the end.
-inline std::vector<float> frame_times(const Clip& clip, double fps) {
-  std::vector<float> t;
-  const uint32_t n = uint32_t(std::floor(double(clip.duration) * fps + 1e-6)) + 1;
-  for (uint32_t k = 0; k < n; ++k) t.push_back(float(double(clip.start) + k / fps));
-  return t;
-}
-
 inline bool same_bits(const Sphere& a, const Sphere& b) { return std::memcmp(&a, &b, sizeof(Sphere)) == 0; }
 
 // Contacts compared field by field, bit for bit (joint ids left out: callers' id spaces differ).

@@ -31,16 +31,9 @@ namespace {
 
 using Fitted = test::FittedCharacter;
 
-const Fitted& humanoid() { return test::fitted_humanoid(); }
+using test::make_refit;
 
-CharacterRefit make_refit(const Fitted& f, RefitMode mode) {
-  CharacterRefitOptions options;
-  options.mode = mode;
-  options.refine.diagonal = f.fit.body.diagonal;
-  auto r = CharacterRefit::create(f.character, f.fit, options);
-  EXPECT_TRUE(r.ok()) << r.error().message;
-  return std::move(r).value();
-}
+const Fitted& humanoid() { return test::fitted_humanoid(); }
 
 // Contacts as (smaller, larger sphere id of `order`, depth bits), sorted: comparable across sphere orders.
 std::vector<std::tuple<uint32_t, uint32_t, uint32_t>> contact_set(std::span<const Contact> contacts,
