@@ -55,8 +55,9 @@ Q frame_rotation(const V& a0, const V& n0, const V& a, const V& n) {
 }
 
 Q rotation_of(const glm::mat4& m) {
-  const glm::dmat3 r(glm::dvec3(glm::normalize(glm::vec3(m[0]))), glm::dvec3(glm::normalize(glm::vec3(m[1]))),
-                     glm::dvec3(glm::normalize(glm::vec3(m[2]))));
+  const glm::dvec3 x(glm::normalize(glm::vec3(m[0]))), y(glm::normalize(glm::vec3(m[1]))),
+      z(glm::normalize(glm::vec3(m[2])));
+  const glm::dmat3 r(x, y, z);
   return glm::normalize(glm::quat_cast(r));
 }
 
