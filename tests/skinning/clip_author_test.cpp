@@ -14,6 +14,7 @@
 #include <gtest/gtest.h>
 
 #include "skinning/makehuman_data.h"
+#include "spherig/character_fit.h"
 #include "spherig/exact_contact.h"
 #include "spherig/gltf_loader.h"
 #include "spherig/makehuman_import.h"
@@ -34,16 +35,7 @@ struct ContactCheck {
 class Checker {
  public:
   explicit Checker(const Character& ch) : ch_(ch), pose_(make_pose(ch)) {
-    std::vector<std::string> names;
-    std::vector<int32_t> parents;
-    for (const auto& n : ch.skeleton.nodes) {
-      names.push_back(n.name);
-      parents.push_back(n.parent);
-    }
-    map_ = classify_joints(names, parents);
-    std::vector<uint32_t> slot_node;
-    for (const auto& s : ch.slots) slot_node.push_back(s.node);
-    labels_ = label_triangles(ch.bind_mesh.triangles, ch.influences_per_vertex, ch.joints, ch.weights, slot_node, map_);
+    character_regions(ch, map_, labels_);
     sample_pose(ch, nullptr, 0.0f, TimeWrap::kClamp, pose_);
     const TriangleMesh rest = skinned_mesh(ch, pose_.skinning);
     glm::vec3 lo(1e30f), hi(-1e30f);
