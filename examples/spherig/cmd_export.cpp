@@ -46,9 +46,10 @@ int run_export(const ExportCommand& cmd) {
   const std::vector<const Clip*> clips = std::move(selected).value();
   auto offsets = parse_offsets(cmd.offsets);
   if (!offsets) return fail(offsets.error().message);
-  auto made = character_spheres(character, cmd.spheres, cmd.fit, offsets.value());
+  auto made = character_spheres(character, cmd.spheres, cmd.fit);
   if (!made) return fail(made.error().message);
   CharacterSpheres& spheres = made.value();
+  if (Status s = add_self_collider(character, spheres, offsets.value()); !s) return fail(s.message());
   auto refit = CharacterRefit::create(character, spheres.binding, spheres.sphere_joint, {});
   if (!refit) return fail(refit.error().message);
   CharacterRefit& runtime = refit.value();

@@ -22,13 +22,11 @@
 #include "export_recorder.h"
 #include "fit_options.h"
 #include "sphere_setup.h"
-#include "spherig/character_fit.h"
 #include "spherig/character_refit.h"
 #include "spherig/gltf_loader.h"
 #include "spherig/metrics.h"
 #include "spherig/pose_sampler.h"
 #include "spherig/skinning.h"
-#include "spherig/sphere_file.h"
 #include "spherig/surface_sampling.h"
 
 namespace spherig::cli {
@@ -209,37 +207,19 @@ int run_play(const PlayCommand& cmd) {
   if (clips.empty()) std::fprintf(stderr, "spherig play: %s has no clips: only the rest pose is measured\n", cmd.file.c_str());
 
   // Spheres and binding: loaded from spherig fit's files, or fitted now.
-  SphereBinding binding;
-  std::vector<uint32_t> sphere_joint;
-  BindOptions bind_options;
+  std::optional<BindOptions> rebind;
   if (!cmd.bind_points.empty()) {
     if (cmd.bind_points.size() < 2) return fail("--bind-points: expected LEVEL,GAP[,SNAP[,WELZL]] (0,0 = every contact)");
-    bind_options.level_points = cmd.bind_points[0];
-    bind_options.gap_points = cmd.bind_points[1];
-    const bool every = bind_options.level_points == 0 && bind_options.gap_points == 0;
-    bind_options.snap_to_vertices = cmd.bind_points.size() > 2 ? cmd.bind_points[2] != 0 : !every;
-    bind_options.min_ball_per_frame = cmd.bind_points.size() > 3 ? cmd.bind_points[3] != 0 : every;
+    BindOptions& o = rebind.emplace();
+    o.level_points = cmd.bind_points[0];
+    o.gap_points = cmd.bind_points[1];
+    const bool every = o.level_points == 0 && o.gap_points == 0;
+    o.snap_to_vertices = cmd.bind_points.size() > 2 ? cmd.bind_points[2] != 0 : !every;
+    o.min_ball_per_frame = cmd.bind_points.size() > 3 ? cmd.bind_points[3] != 0 : every;
   }
-  if (!cmd.spheres.empty()) {
-    auto s = load_spheres(cmd.spheres, character);
-    if (!s) return fail(s.error().message);
-    binding = std::move(s.value().binding);
-    sphere_joint = std::move(s.value().sphere_joint);
-    if (!cmd.bind_points.empty()) {
-      auto b = bind_spheres(character.bind_mesh, s.value().file.set, bind_options);
-      if (!b) return fail(cmd.spheres + ": " + b.error().message);
-      binding = std::move(b).value();
-    }
-  } else {
-    auto options = parse_fit_arguments(cmd.fit);
-    if (!options) return fail(options.error().message);
-    auto fitted = fit_character(character, options.value());
-    if (!fitted) return fail(cmd.file + ": " + fitted.error().message);
-    auto b = bind_spheres(character.bind_mesh, fitted.value().body.set, bind_options);
-    if (!b) return fail(cmd.file + ": " + b.error().message);
-    binding = std::move(b).value();
-    sphere_joint = fitted.value().sphere_joint;
-  }
+  auto made_spheres = character_spheres(character, cmd.spheres, cmd.fit, rebind);
+  if (!made_spheres) return fail(made_spheres.error().message);
+  CharacterSpheres& spheres = made_spheres.value();
 
   // D and the surface samples from the rest pose (METRICS.md).
   Pose rest_pose = make_pose(character);
@@ -254,8 +234,8 @@ int run_play(const PlayCommand& cmd) {
   refit_options.refine.smoothness = cmd.smoothness;
   if (cmd.anchor >= 0.0) refit_options.refine.anchor = cmd.anchor;
   refit_options.refine.diagonal = diagonal;
-  const uint32_t sphere_count = binding.sphere_count();
-  auto made = CharacterRefit::create(character, std::move(binding), sphere_joint, refit_options);
+  const uint32_t sphere_count = spheres.binding.sphere_count();
+  auto made = CharacterRefit::create(character, spheres.binding, spheres.sphere_joint, refit_options);
   if (!made) return fail(made.error().message);
   CharacterRefit& refit = made.value();
   FrameMeter meter(character, std::move(samples).value(), diagonal);
@@ -298,15 +278,13 @@ int run_play(const PlayCommand& cmd) {
     refit.set_options(refit_options);
     rows.push_back(row);
   }
-  // --export: the regions and collider of the same spheres (the file is read again; a fit is
-  // deterministic, so fitting again gives the same spheres).
+  // --export: the same spheres with their self-collision query colour the contacts.
   std::optional<ExportRecorder> recorder;
   if (!cmd.export_path.empty()) {
     auto offsets = parse_offsets(cmd.offsets);
     if (!offsets) return fail(offsets.error().message);
-    auto same = character_spheres(character, cmd.spheres, cmd.fit, offsets.value());
-    if (!same) return fail(same.error().message);
-    auto made_recorder = ExportRecorder::create(std::move(same).value(), refit.spheres());
+    if (Status s = add_self_collider(character, spheres, offsets.value()); !s) return fail(s.message());
+    auto made_recorder = ExportRecorder::create(std::move(spheres), refit.spheres());
     if (!made_recorder) return fail(made_recorder.error().message);
     recorder.emplace(std::move(made_recorder).value());
   }

@@ -174,9 +174,10 @@ int run_render(const RenderCommand& cmd) {
 
   auto offsets = parse_offsets(cmd.offsets);
   if (!offsets) return fail(offsets.error().message);
-  auto made = character_spheres(character, cmd.spheres, cmd.fit, offsets.value());
+  auto made = character_spheres(character, cmd.spheres, cmd.fit);
   if (!made) return fail(made.error().message);
   CharacterSpheres& spheres = made.value();
+  if (Status s = add_self_collider(character, spheres, offsets.value()); !s) return fail(s.message());
 
   // D and the surface samples from the rest pose (METRICS.md).
   Pose rest_pose = make_pose(character);

@@ -10,34 +10,44 @@
 namespace spherig::cli {
 
 Result<CharacterSpheres> character_spheres(const Character& character, const std::string& spheres_path,
-                                           const FitArguments& fit, SurfaceOffset offsets) {
+                                           const FitArguments& fit, const std::optional<BindOptions>& rebind) {
   CharacterSpheres s;
   std::vector<uint32_t> triangle_region;
   character_regions(character, s.regions, triangle_region);
+  const SphereSet* set = nullptr;
+  std::optional<LoadedSpheres> loaded;
+  std::optional<CharacterFit> fitted;
   if (!spheres_path.empty()) {
-    auto loaded = load_spheres(spheres_path, character);
-    if (!loaded) return Error{loaded.error().message};
-    for (const FittedSphere& fs : loaded.value().file.set.spheres) {
-      const std::string& name = loaded.value().file.region_names.at(fs.region);
-      const auto it = std::find_if(s.regions.regions.begin(), s.regions.regions.end(),
-                                   [&](const Region& r) { return r.name == name; });
-      if (it == s.regions.regions.end())
-        return Error{spheres_path + ": region " + name + " is not a region of " + character.source_path};
-      s.sphere_region.push_back(uint32_t(it - s.regions.regions.begin()));
-    }
-    s.binding = std::move(loaded.value().binding);
-    s.sphere_joint = std::move(loaded.value().sphere_joint);
+    auto l = load_spheres(spheres_path, character);
+    if (!l) return Error{l.error().message};
+    loaded.emplace(std::move(l).value());
+    std::vector<uint32_t> file_regions;
+    for (const FittedSphere& fs : loaded->file.set.spheres) file_regions.push_back(fs.region);
+    auto mapped = map_sphere_regions(file_regions, loaded->file.region_names, s.regions);
+    if (!mapped) return Error{spheres_path + ": " + mapped.error().message + " (" + character.source_path + ")"};
+    s.sphere_region = std::move(mapped).value();
+    s.binding = std::move(loaded->binding);
+    s.sphere_joint = std::move(loaded->sphere_joint);
+    set = &loaded->file.set;
   } else {
     auto options = parse_fit_arguments(fit);
     if (!options) return Error{options.error().message};
-    auto fitted = fit_character(character, options.value());
-    if (!fitted) return Error{character.source_path + ": " + fitted.error().message};
-    auto b = bind_spheres(character.bind_mesh, fitted.value().body.set);
-    if (!b) return Error{character.source_path + ": " + b.error().message};
-    s.binding = std::move(b).value();
-    s.sphere_joint = fitted.value().sphere_joint;
-    for (const FittedSphere& fs : fitted.value().body.set.spheres) s.sphere_region.push_back(fs.region);
+    auto f = fit_character(character, options.value());
+    if (!f) return Error{character.source_path + ": " + f.error().message};
+    fitted.emplace(std::move(f).value());
+    s.sphere_joint = fitted->sphere_joint;
+    for (const FittedSphere& fs : fitted->body.set.spheres) s.sphere_region.push_back(fs.region);
+    set = &fitted->body.set;
   }
+  if (fitted || rebind) {
+    auto b = bind_spheres(character.bind_mesh, *set, rebind.value_or(BindOptions{}));
+    if (!b) return Error{(spheres_path.empty() ? character.source_path : spheres_path) + ": " + b.error().message};
+    s.binding = std::move(b).value();
+  }
+  return s;
+}
+
+Status add_self_collider(const Character& character, CharacterSpheres& s, SurfaceOffset offsets) {
   std::vector<int32_t> parents;
   for (const Region& r : s.regions.regions) parents.push_back(r.parent);
   auto filter = CollisionFilter::create(parents);
@@ -47,8 +57,7 @@ Result<CharacterSpheres> character_spheres(const Character& character, const std
   s.collider = std::move(collider).value();
   auto o = rig_contact_offsets(character, s.binding, s.sphere_joint, s.sphere_region, offsets);
   if (!o) return Error{character.source_path + ": contact offsets: " + o.error().message};
-  if (Status st = s.collider.set_offsets(o.value()); !st) return Error{st.message()};
-  return s;
+  return s.collider.set_offsets(o.value());
 }
 
 Result<SurfaceOffset> parse_offsets(const std::string& value) {

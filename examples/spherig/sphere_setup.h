@@ -1,9 +1,11 @@
-// The spheres of a character for the picture and export commands: loaded from spherig fit's
-// files or fitted now, with each sphere's region (an index into the character's regions) and
-// a self-collision query over them with the default filter and the rest fit's contact offsets
-// (--offsets none|mean|p90|max, as spherig bench; p90 by default, as the runtime rig).
+// The spheres of a character for the play, picture and export commands: loaded from spherig
+// fit's files or fitted now, with each sphere's region (an index into the character's regions)
+// and, for the commands that colour contacts, a self-collision query over them with the default
+// filter and the rest fit's contact offsets (--offsets none|mean|p90|max, as spherig bench; p90
+// by default, as the runtime rig).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,14 +24,19 @@ struct CharacterSpheres {
   SphereBinding binding;
   std::vector<uint32_t> sphere_joint;  // skeleton node per sphere (rigid mode)
   std::vector<uint32_t> sphere_region; // index into regions.regions per sphere
-  SphereCollider collider;             // self contacts, default filter (kDefaultFilterHops)
+  SphereCollider collider;             // self contacts (add_self_collider), default filter
 };
 
 // Loads `spheres_path` (when not empty; its region names must be regions of the character) or
-// fits with `fit`; sets the collider's contact offsets (rig_contact_offsets, character_rig.h) by
-// `offsets`. Errors name the file or the option.
+// fits with `fit`. With `rebind` the spheres are bound with those options (a file's own binding
+// is replaced); without, a file keeps its binding and a fit gets the default one. Errors name
+// the file or the option.
 Result<CharacterSpheres> character_spheres(const Character& character, const std::string& spheres_path,
-                                           const FitArguments& fit, SurfaceOffset offsets = SurfaceOffset::kP90);
+                                           const FitArguments& fit, const std::optional<BindOptions>& rebind = {});
+
+// Builds `s.collider` (default filter) with the contact offsets `offsets` of its rest spheres
+// (rig_contact_offsets, character_rig.h). Errors name the character.
+Status add_self_collider(const Character& character, CharacterSpheres& s, SurfaceOffset offsets);
 
 // --offsets VALUE: none, mean, p90 or max. Errors name the option.
 Result<SurfaceOffset> parse_offsets(const std::string& value);

@@ -14,6 +14,7 @@
 #include <glm/geometric.hpp>
 
 #include "spherig/mesh_topology.h"
+#include "embree_isa.h"
 
 namespace spherig {
 namespace {
@@ -155,7 +156,7 @@ Result<MeshQuery> MeshQuery::build(const TriangleMesh& mesh) {
   for (const glm::vec3& v : p) lo = glm::min(lo, v), hi = glm::max(hi, v);
   impl->merge_tolerance = p.empty() ? 0.0f : 1e-5f * glm::distance(lo, hi);
 
-  impl->device = rtcNewDevice(nullptr);
+  impl->device = rtcNewDevice(detail::kPortableIsa);
   if (!impl->device)
     return Error{"embree: cannot create device (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")"};
   rtcSetDeviceErrorFunction(impl->device, embree_error_callback, &impl->embree_error);

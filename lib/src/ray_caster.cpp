@@ -13,6 +13,8 @@
 
 #include <embree3/rtcore.h>
 
+#include "embree_isa.h"
+
 namespace spherig {
 
 struct RayCaster::Impl {
@@ -104,7 +106,7 @@ Result<RayCaster> RayCaster::create(const TriangleMesh& mesh,
   std::vector<uint32_t> fill(m.region_begin.begin(), m.region_begin.end() - 1);
   for (size_t t = 0; t < nt; ++t) m.region_triangles[fill[dense[t]]++] = uint32_t(t);
 
-  const std::string config = "threads=" + std::to_string(std::max(1u, options.build_threads)) + ",verbose=0";
+  const std::string config = "threads=" + std::to_string(std::max(1u, options.build_threads)) + ",verbose=0," + detail::kPortableIsa;
   m.device = rtcNewDevice(config.c_str());
   if (!m.device)
     return Error{"ray caster: Embree device creation failed (error " + std::to_string(int(rtcGetDeviceError(nullptr))) + ")"};
