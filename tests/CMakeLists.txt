@@ -88,7 +88,12 @@ if(SPHERIG_TESTS)
       skinning/crowd_test.cpp
       support/allocation_counter.cpp
     LIBS spherig_skinning spherig_runtime spherig_core)
-  include(reference/threejs.cmake)
+  # Comparisons with other tools (three.js here; the glTF-Validator, the plots and the humanoid
+  # generator below) check numbers and files, not memory safety: the plain pass runs them, the
+  # sanitizer pass would only spend CI minutes on node, npm and python.
+  if(NOT SPHERIG_SANITIZE)
+    include(reference/threejs.cmake)
+  endif()
 
   # Reliability (issue 8, docs/reliability.md): parameters at their limits, bit-identical output
   # across runs and thread counts, random-rotation stress (fewer frames under the sanitizers).
@@ -310,7 +315,9 @@ if(SPHERIG_TESTS)
     set_tests_properties(cli_render_bad_${name} PROPERTIES PASS_REGULAR_EXPRESSION "^spherig render: [^\n]*${message}[^\n]*\n$")
   endforeach()
 
-  include(reference/gltf_validator.cmake)
+  if(NOT SPHERIG_SANITIZE)
+    include(reference/gltf_validator.cmake)
+  endif()
   include(reference/makehuman_cli.cmake)
 
   # spherig play --export into a directory that does not exist: one error line naming the file.
@@ -333,7 +340,7 @@ if(SPHERIG_TESTS)
   # scripts/plot.py on small CSVs cut from real outputs: every figure is a PNG / SVG of the
   # expected size. Debian's python3-matplotlib lives under /usr/bin/python3; skipped without it.
   find_program(SPHERIG_SYSTEM_PYTHON python3 PATHS /usr/bin NO_DEFAULT_PATH)
-  if(SPHERIG_SYSTEM_PYTHON)
+  if(SPHERIG_SYSTEM_PYTHON AND NOT SPHERIG_SANITIZE)
     add_test(NAME plot_script
              COMMAND "${SPHERIG_SYSTEM_PYTHON}" "${CMAKE_CURRENT_SOURCE_DIR}/examples/plot_test.py"
                      "${PROJECT_SOURCE_DIR}/scripts/plot.py" "${CMAKE_CURRENT_SOURCE_DIR}/examples/plot_inputs"
@@ -379,18 +386,20 @@ if(SPHERIG_TESTS)
     endif()
   endif()
 
-  # The default character and its generator (examples/make_humanoid).
+  # The default character and its generator (examples/make_humanoid); plain pass only (above).
   # One process: every case reads the same generated character, made once (several seconds).
-  spherig_test(humanoid_tests ONE_PROCESS
-    SOURCES
-      examples/make_humanoid_test.cpp
-    LIBS humanoid_generator spherig_core TinyGLTF::TinyGLTF)
-  # The committed file is the plain RelWithDebInfo build's output: compare bytes there only.
-  if(CMAKE_BUILD_TYPE STREQUAL "RelWithDebInfo" AND NOT SPHERIG_SANITIZE)
-    target_compile_definitions(humanoid_tests PRIVATE SPHERIG_HUMANOID_REFERENCE_BUILD)
+  if(NOT SPHERIG_SANITIZE)
+    spherig_test(humanoid_tests ONE_PROCESS
+      SOURCES
+        examples/make_humanoid_test.cpp
+      LIBS humanoid_generator spherig_core TinyGLTF::TinyGLTF)
+    # The committed file is the plain RelWithDebInfo build's output: compare bytes there only.
+    if(CMAKE_BUILD_TYPE STREQUAL "RelWithDebInfo")
+      target_compile_definitions(humanoid_tests PRIVATE SPHERIG_HUMANOID_REFERENCE_BUILD)
+    endif()
+    add_test(NAME make_humanoid_runs
+      COMMAND make_humanoid -o ${CMAKE_CURRENT_BINARY_DIR}/humanoid_generated.glb)
   endif()
-  add_test(NAME make_humanoid_runs
-    COMMAND make_humanoid -o ${CMAKE_CURRENT_BINARY_DIR}/humanoid_generated.glb)
 endif()
 
 # The public API (docs/api.md): the guide's example runs on the default character, fitting now
