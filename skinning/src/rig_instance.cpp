@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "spherig/skinning.h"
 
@@ -35,29 +36,54 @@ Result<RigInstance> RigInstance::create(const SphereRig& rig, const RigOptions& 
   out.margin_ = options.margin * rig.diagonal;
   out.collider_ = std::move(collider).value();
   const SphereBinding& b = rig.binding;
-  out.matrices_.assign(rig.joint_count(), glm::mat4(1.0f));
-  if (options.space == JointSpace::kWorld) out.skinning_.resize(rig.joint_count());
-  if (options.refit == RigRefit::kRigid) {
-    out.transforms_.resize(b.sphere_count());
-  } else {
-    out.skinned_.resize(b.vertices.size());
-    out.points_.resize(b.point_count());
-    out.scratch_.resize(b.max_points);
-    out.support_.resize(b.sphere_count());
-  }
-  out.spheres_.resize(b.sphere_count());
-  out.contacts_.resize(out.collider_.contact_bound());
-  out.summary_.resize(out.collider_.region_pair_bound());
+  const bool rigid = options.refit == RigRefit::kRigid;
+  const size_t contacts = options.contacts == ContactMode::kAll   ? out.collider_.contact_bound()
+                          : options.contacts == ContactMode::kAny ? std::min<size_t>(1, out.collider_.contact_bound())
+                                                                  : out.collider_.region_pair_bound();
+  size_t bytes = 0;
+  const auto place = [&bytes]<typename T>(Slice<T>& slice, size_t n) {
+    slice = {bytes, n};
+    bytes += (n * sizeof(T) + sizeof(CacheLine) - 1) / sizeof(CacheLine) * sizeof(CacheLine);
+  };
+  place(out.matrices_, rig.joint_count());
+  place(out.skinning_, options.space == JointSpace::kWorld ? rig.joint_count() : 0);
+  place(out.transforms_, rigid ? b.sphere_count() : 0);
+  place(out.skinned_, rigid ? 0 : b.vertices.size());
+  place(out.points_, rigid ? 0 : b.point_count());
+  place(out.scratch_, rigid ? 0 : b.max_points);
+  place(out.support_, rigid ? 0 : b.sphere_count());
+  place(out.spheres_, b.sphere_count());
+  place(out.contacts_, contacts);
+  place(out.summary_, out.collider_.region_pair_bound());
+  out.block_.resize(bytes / sizeof(CacheLine));
+  // Start every buffer's elements' lifetimes (the block holds only bytes until now).
+  const auto start = [&out]<typename T>(Slice<T> slice, const T& value) {
+    std::uninitialized_fill_n(reinterpret_cast<T*>(reinterpret_cast<std::byte*>(out.block_.data()) + slice.offset),
+                              slice.size, value);
+  };
+  start(out.matrices_, glm::mat4(1.0f));
+  start(out.skinning_, glm::mat4(1.0f));
+  start(out.transforms_, glm::mat4(1.0f));
+  start(out.skinned_, glm::vec3(0.0f));
+  start(out.points_, glm::vec3(0.0f));
+  start(out.scratch_, 0u);
+  start(out.support_, RefitSupport{});
+  start(out.spheres_, Sphere{});
+  start(out.contacts_, Contact{});
+  start(out.summary_, RegionPairContact{});
   return out;
 }
 
-void RigInstance::reset() { std::fill(support_.begin(), support_.end(), RefitSupport{}); }
+void RigInstance::reset() {
+  const std::span<RefitSupport> support = view(support_);
+  std::fill(support.begin(), support.end(), RefitSupport{});
+}
 
 Status RigInstance::update(std::span<const glm::mat4> matrices) {
-  if (matrices.size() != matrices_.size())
+  if (matrices.size() != matrices_.size)
     return status_ = Error{"rig instance: " + std::to_string(matrices.size()) + " joint matrices for " +
-                           std::to_string(matrices_.size()) + " joints"};
-  std::copy(matrices.begin(), matrices.end(), matrices_.begin());
+                           std::to_string(matrices_.size) + " joints"};
+  std::copy(matrices.begin(), matrices.end(), view(matrices_).begin());
   return update();
 }
 
@@ -68,24 +94,30 @@ Status RigInstance::update() {
 
 Status RigInstance::run() {
   const SphereRig& rig = *rig_;
-  std::span<const glm::mat4> skinning = matrices_;
+  const std::span<const glm::mat4> matrices = view(matrices_);
+  std::span<const glm::mat4> skinning = matrices;
   if (options_.space == JointSpace::kWorld) {
     // The formula of pose_sampler.h, so world matrices give the same bits as its palette.
-    for (size_t j = 0; j < matrices_.size(); ++j) skinning_[j] = matrices_[j] * rig.inverse_binds[j];
-    skinning = skinning_;
+    const std::span<glm::mat4> out = view(skinning_);
+    for (size_t j = 0; j < matrices.size(); ++j) out[j] = matrices[j] * rig.inverse_binds[j];
+    skinning = out;
   }
+  const std::span<Sphere> spheres = view(spheres_);
   if (options_.refit == RigRefit::kRigid) {
-    for (size_t k = 0; k < spheres_.size(); ++k) transforms_[k] = skinning[rig.sphere_joints[k]];
-    rigid_spheres(rig.binding, transforms_, spheres_);
-    for (size_t k = 0; k < spheres_.size(); ++k) {
-      const Sphere& s = spheres_[k];
+    const std::span<glm::mat4> transforms = view(transforms_);
+    for (size_t k = 0; k < spheres.size(); ++k) transforms[k] = skinning[rig.sphere_joints[k]];
+    rigid_spheres(rig.binding, transforms, spheres);
+    for (size_t k = 0; k < spheres.size(); ++k) {
+      const Sphere& s = spheres[k];
       if (!std::isfinite(s.center.x) || !std::isfinite(s.center.y) || !std::isfinite(s.center.z) ||
           !std::isfinite(s.radius))
         return Error{"rig instance: spheres[" + std::to_string(k) + "]: non-finite after the rigid move"};
     }
   } else {
-    skin_points(rig.bind_positions, rig.influences, rig.joints, rig.weights, skinning, skinned_);
-    if (Status s = refit_spheres(rig.binding, skinned_, RefitState{points_, scratch_, support_}, spheres_); !s)
+    const std::span<glm::vec3> skinned = view(skinned_);
+    skin_points(rig.bind_positions, rig.influences, rig.joints, rig.weights, skinning, skinned);
+    if (Status s = refit_spheres(rig.binding, skinned, RefitState{view(points_), view(scratch_), view(support_)}, spheres);
+        !s)
       return s;
   }
   counts_ = ContactCounts{};
@@ -93,7 +125,7 @@ Status RigInstance::run() {
   ContactQuery query;
   query.mode = options_.contacts;
   query.margin = margin_;
-  auto counts = collider_.collide_self(spheres_, query, contacts_, summary_);
+  auto counts = collider_.collide_self(spheres, query, view(contacts_), view(summary_));
   if (!counts) return Error{counts.error().message};
   counts_ = counts.value();
   return {};

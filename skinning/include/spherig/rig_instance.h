@@ -11,7 +11,9 @@
 // allocate nothing either, and it shares only the rig); the rig must outlive them.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <new>
 #include <span>
 #include <string>
 #include <vector>
@@ -52,7 +54,9 @@ struct RigOptions {
   std::vector<std::string> exclude;        // "a:b" region names never tested
 };
 
-class RigInstance {
+// Cache-line aligned, and every per-frame buffer lives in one block of whole cache lines, so
+// instances updated on different threads never share a line.
+class alignas(64) RigInstance {
  public:
   // Sizes every buffer for `rig`; joint_matrices() starts as identities (the bind pose).
   // Errors: an invalid rig (validate_rig), a negative or non-finite margin, an unknown region
@@ -65,7 +69,7 @@ class RigInstance {
 
   // This frame's input, one matrix per rig joint (rig.joint_names order), in options().space.
   // Write it before update(); it keeps its values across frames.
-  std::span<glm::mat4> joint_matrices() { return matrices_; }
+  std::span<glm::mat4> joint_matrices() { return view(matrices_); }
 
   // One frame from joint_matrices(): refit, then the query when options().query. Allocates
   // nothing. Errors (the outputs are then unspecified until a later update succeeds): non-finite matrices or skinned
@@ -81,19 +85,37 @@ class RigInstance {
   void reset();
 
   // Outputs of the last update(), in model units and model space.
-  std::span<const Sphere> spheres() const { return spheres_; }  // binding (sphere) order
-  std::span<const Contact> contacts() const { return std::span(contacts_).first(counts_.contacts); }
-  std::span<const RegionPairContact> summary() const { return std::span(summary_).first(counts_.region_pairs); }
+  std::span<const Sphere> spheres() const { return view(spheres_); }  // binding (sphere) order
+  std::span<const Contact> contacts() const { return view(contacts_).first(counts_.contacts); }
+  std::span<const RegionPairContact> summary() const { return view(summary_).first(counts_.region_pairs); }
   const ContactCounts& counts() const { return counts_; }
   // The bound vertices skinned this frame (binding.vertices order; empty in rigid mode).
-  std::span<const glm::vec3> skinned_vertices() const { return skinned_; }
+  std::span<const glm::vec3> skinned_vertices() const { return view(skinned_); }
 
   const SphereRig& rig() const { return *rig_; }
   const RigOptions& options() const { return options_; }
   const SphereCollider& collider() const { return collider_; }
-  uint32_t joint_count() const { return uint32_t(matrices_.size()); }
+  uint32_t joint_count() const { return uint32_t(matrices_.size); }
 
  private:
+  struct alignas(64) CacheLine {
+    std::byte bytes[64];
+  };
+  // Where one buffer lives in block_: byte offset (a multiple of 64) and element count.
+  template <typename T>
+  struct Slice {
+    size_t offset = 0, size = 0;
+  };
+  template <typename T>
+  std::span<T> view(Slice<T> s) {
+    return {std::launder(reinterpret_cast<T*>(reinterpret_cast<std::byte*>(block_.data()) + s.offset)), s.size};
+  }
+  template <typename T>
+  std::span<const T> view(Slice<T> s) const {
+    return {std::launder(reinterpret_cast<const T*>(reinterpret_cast<const std::byte*>(block_.data()) + s.offset)),
+            s.size};
+  }
+
   RigInstance() = default;
   Status run();
 
@@ -101,15 +123,17 @@ class RigInstance {
   RigOptions options_;
   float margin_ = 0.0f;  // model units
   SphereCollider collider_;
-  std::vector<glm::mat4> matrices_, skinning_;  // skinning_: kWorld only
-  std::vector<glm::vec3> skinned_;
-  std::vector<glm::vec3> points_;
-  std::vector<uint32_t> scratch_;
-  std::vector<RefitSupport> support_;
-  std::vector<glm::mat4> transforms_;  // rigid: per sphere
-  std::vector<Sphere> spheres_;
-  std::vector<Contact> contacts_;
-  std::vector<RegionPairContact> summary_;
+  // The per-frame buffers, in the order update() touches them; only those the options need
+  // (skinning_: kWorld; transforms_: kRigid; skinned_ to support_: kClosed) and contacts_ only
+  // as long as the contact mode can fill (kAll: contact_bound, kAny: 1, deepest: one per pair).
+  std::vector<CacheLine> block_;
+  Slice<glm::mat4> matrices_, skinning_, transforms_;
+  Slice<glm::vec3> skinned_, points_;
+  Slice<uint32_t> scratch_;
+  Slice<RefitSupport> support_;
+  Slice<Sphere> spheres_;
+  Slice<Contact> contacts_;
+  Slice<RegionPairContact> summary_;
   ContactCounts counts_;
   Status status_;
 };
