@@ -26,17 +26,22 @@ CrowdUpdater& CrowdUpdater::operator=(CrowdUpdater&&) noexcept = default;
 
 uint32_t CrowdUpdater::threads() const { return uint32_t(impl_->arena.max_concurrency()); }
 
-Status CrowdUpdater::update(std::span<RigInstance> instances) {
+Status CrowdUpdater::update(std::span<RigInstance> instances) { return run(instances, nullptr, nullptr); }
+
+Status CrowdUpdater::run(std::span<RigInstance> instances, void (*prepare)(void*, size_t, RigInstance&),
+                         void* context) {
   std::atomic<size_t> first_failure{instances.size()};
   impl_->arena.execute([&] {
     // Grain 1: a character is tens of microseconds of work, far above a task's cost.
     tbb::parallel_for(tbb::blocked_range<size_t>(0, instances.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
-      for (size_t i = r.begin(); i != r.end(); ++i)
+      for (size_t i = r.begin(); i != r.end(); ++i) {
+        if (prepare) prepare(context, i, instances[i]);
         if (!instances[i].update()) {
           size_t seen = first_failure.load();
           while (i < seen && !first_failure.compare_exchange_weak(seen, i)) {
           }
         }
+      }
     });
   });
   const size_t bad = first_failure.load();

@@ -1,10 +1,14 @@
 // CrowdUpdater: many characters updated in parallel give exactly the bits of updating them one
-// by one, for 1 and 2 threads; a failing character is reported by its index while the others
-// are still updated; a crowd frame allocates nothing.
+// by one, for 1 and 2 threads, also when the update's tasks write the matrices (prepare) and
+// when the crowd mixes every refit mode, joint space and contact mode (whose contacts must
+// equal an untruncated query's); a failing character is reported by its index while the
+// others are still updated; a crowd frame allocates nothing.
 #include "spherig/crowd.h"
 
+#include <atomic>
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -29,10 +33,30 @@ void pose_crowd(const test::RigFixture& f, uint32_t frame, Pose& pose, std::span
   }
 }
 
-std::vector<RigInstance> make_crowd(const SphereRig& rig) {
+// The matrices pose_crowd writes, per frame and character, for prepare functions (which run
+// concurrently, so cannot share one Pose); world matrices for kWorld instances.
+using CrowdFrames = std::vector<std::vector<std::vector<glm::mat4>>>;
+CrowdFrames crowd_frames(const test::RigFixture& f, std::span<const RigInstance> crowd, uint32_t frames) {
+  Pose pose = make_pose(f.character);
+  CrowdFrames out(frames, std::vector<std::vector<glm::mat4>>(crowd.size()));
+  for (uint32_t frame = 0; frame < frames; ++frame)
+    for (uint32_t i = 0; i < crowd.size(); ++i) {
+      const Clip& clip = f.character.clips[i % f.character.clips.size()];
+      const float t = clip.start + std::fmod(0.137f * float(i) + float(frame) / 30.0f, std::max(clip.duration, 1e-3f));
+      sample_pose(f.character, &clip, t, TimeWrap::kLoop, pose);
+      if (crowd[i].options().space == JointSpace::kSkinning) {
+        out[frame][i] = pose.skinning;
+      } else {
+        for (const SkinSlot& slot : f.character.slots) out[frame][i].push_back(pose.world[slot.node]);
+      }
+    }
+  return out;
+}
+
+std::vector<RigInstance> make_crowd(const SphereRig& rig, std::span<const RigOptions> options = {}) {
   std::vector<RigInstance> crowd;
   for (uint32_t i = 0; i < kCharacters; ++i) {
-    auto one = RigInstance::create(rig);
+    auto one = RigInstance::create(rig, options.empty() ? RigOptions{} : options[i % options.size()]);
     EXPECT_TRUE(one.ok()) << one.error().message;
     crowd.push_back(std::move(one).value());
   }
@@ -73,6 +97,78 @@ TEST(CrowdUpdater, OneAndTwoThreadsGiveTheSequentialBits) {
   EXPECT_GT(contacts, 0u);
 }
 
+TEST(CrowdUpdater, MatricesWrittenByTheUpdatesTasksGiveTheSequentialBits) {
+  const auto& f = humanoid_rig();
+  ASSERT_TRUE(f.ok);
+  std::vector<RigInstance> sequential = make_crowd(f.rig), one = make_crowd(f.rig), two = make_crowd(f.rig);
+  const CrowdFrames frames = crowd_frames(f, sequential, 8);
+  CrowdUpdater pool1(1), pool2(2);
+  for (uint32_t frame = 0; frame < frames.size(); ++frame) {
+    for (uint32_t i = 0; i < kCharacters; ++i) ASSERT_TRUE(sequential[i].update(frames[frame][i]));
+    for (const auto& run : {std::pair{&pool1, &one}, std::pair{&pool2, &two}}) {
+      std::vector<RigInstance>* crowd = run.second;
+      std::vector<std::atomic<uint32_t>> calls(kCharacters);
+      const Status s = run.first->update(*crowd, [&](size_t i, RigInstance& r) {
+        EXPECT_EQ(&r, &(*crowd)[i]);
+        ++calls[i];
+        std::copy(frames[frame][i].begin(), frames[frame][i].end(), r.joint_matrices().begin());
+      });
+      ASSERT_TRUE(s.ok()) << s.message();
+      for (uint32_t i = 0; i < kCharacters; ++i) EXPECT_EQ(calls[i].load(), 1u) << i;
+      expect_same(sequential, *crowd);
+    }
+  }
+}
+
+// Each instance's contact buffer is sized for its mode (RigInstance::create): the mode's
+// contacts must equal those of the same query on a copy of its collider with room for every
+// contact, and nothing may be truncated.
+TEST(CrowdUpdater, ACrowdOfEveryModeGivesTheSequentialBitsAndUntruncatedContacts) {
+  const auto& f = humanoid_rig();
+  ASSERT_TRUE(f.ok);
+  std::vector<RigOptions> options;
+  for (RigRefit refit : {RigRefit::kClosed, RigRefit::kRigid})
+    for (JointSpace space : {JointSpace::kSkinning, JointSpace::kWorld})
+      for (ContactMode mode : {ContactMode::kDeepestPerRegionPair, ContactMode::kAll, ContactMode::kAny}) {
+        RigOptions o;
+        o.refit = refit;
+        o.space = space;
+        o.contacts = mode;
+        o.margin = mode == ContactMode::kAll ? 0.01f : 0.0f;
+        options.push_back(o);
+      }
+  std::vector<RigInstance> sequential = make_crowd(f.rig, options), two = make_crowd(f.rig, options);
+  const CrowdFrames frames = crowd_frames(f, sequential, 6);
+  CrowdUpdater pool(2);
+  std::vector<Contact> all;
+  std::vector<RegionPairContact> summary;
+  uint64_t contacts = 0;
+  for (uint32_t frame = 0; frame < frames.size(); ++frame) {
+    for (uint32_t i = 0; i < kCharacters; ++i) ASSERT_TRUE(sequential[i].update(frames[frame][i]));
+    const Status s = pool.update(two, [&](size_t i, RigInstance& r) {
+      std::copy(frames[frame][i].begin(), frames[frame][i].end(), r.joint_matrices().begin());
+    });
+    ASSERT_TRUE(s.ok()) << s.message();
+    expect_same(sequential, two);
+    for (const RigInstance& r : two) {
+      ASSERT_FALSE(r.counts().truncated());
+      SphereCollider reference = r.collider();
+      all.resize(reference.contact_bound());
+      summary.resize(reference.region_pair_bound());
+      ContactQuery query;
+      query.mode = r.options().contacts;
+      query.margin = r.options().margin * f.rig.diagonal;
+      auto want = reference.collide_self(r.spheres(), query, all, summary);
+      ASSERT_TRUE(want.ok()) << want.error().message;
+      ASSERT_EQ(r.contacts().size(), want.value().contacts);
+      for (size_t c = 0; c < r.contacts().size(); ++c) ASSERT_TRUE(test::same_geometry(r.contacts()[c], all[c])) << c;
+      ASSERT_EQ(r.summary().size(), want.value().region_pairs);
+      contacts += r.contacts().size();
+    }
+  }
+  EXPECT_GT(contacts, 0u);
+}
+
 TEST(CrowdUpdater, ReportsTheLowestFailingCharacterAndUpdatesTheRest) {
   const auto& f = humanoid_rig();
   ASSERT_TRUE(f.ok);
@@ -109,6 +205,16 @@ TEST(CrowdUpdater, AFrameAllocatesNothing) {
     if (frame > 0) {
       EXPECT_EQ(after, before) << "frame " << frame;
     }
+  }
+  const CrowdFrames frames = crowd_frames(f, crowd, 4);
+  for (const auto& matrices : frames) {
+    const uint64_t before = test::allocation_count();
+    const Status s = pool.update(crowd, [&](size_t i, RigInstance& r) {
+      std::copy(matrices[i].begin(), matrices[i].end(), r.joint_matrices().begin());
+    });
+    const uint64_t after = test::allocation_count();
+    ASSERT_TRUE(s.ok()) << s.message();
+    EXPECT_EQ(after, before);
   }
 }
 

@@ -4,9 +4,11 @@
 // are the same bits for any thread count and any schedule (tested with 1 and 2 threads).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <type_traits>
 
 #include "spherig/result.h"
 #include "spherig/rig_instance.h"
@@ -29,8 +31,22 @@ class CrowdUpdater {
   // lowest failing index ("characters[i]: ..."). Allocates nothing of its own when all succeed.
   // Not re-entrant: one update at a time per CrowdUpdater; instances must be distinct objects.
   Status update(std::span<RigInstance> instances);
+  // The same, but each instance is first handed to prepare(i, instances[i]) by the task that
+  // then updates it, e.g. to write its joint_matrices(): the writes run in parallel too, and the
+  // matrices are still in that core's cache when skinning reads them (with update(instances)
+  // the caller's copy is serial and, for a crowd larger than the caches, goes to memory and back).
+  // prepare is called concurrently for distinct instances; it should not allocate.
+  template <typename Prepare>
+  Status update(std::span<RigInstance> instances, Prepare&& prepare) {
+    using F = std::remove_reference_t<Prepare>;
+    return run(instances, [](void* f, size_t i, RigInstance& r) { (*static_cast<F*>(f))(i, r); },
+               const_cast<void*>(static_cast<const void*>(std::addressof(prepare))));
+  }
 
  private:
+  // Both updates: prepare (may be null) called with `context` before each instance's update().
+  Status run(std::span<RigInstance> instances, void (*prepare)(void*, size_t, RigInstance&), void* context);
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
