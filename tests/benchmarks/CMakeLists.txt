@@ -36,8 +36,11 @@ target_link_libraries(render_benchmark PRIVATE spherig_skinning spherig_core ben
 target_compile_definitions(render_benchmark PRIVATE SPHERIG_DATA_DIR="${SPHERIG_DATA_DIR}")
 
 # Crowds: characters refitted and queried per second with 1 and 2 threads, cost from 1 to 1,000.
+# The legacy per-character layout beside RigInstance's block needs CrowdUpdater's TBB loop.
+find_package(TBB REQUIRED)
 add_executable(crowd_benchmark crowd_benchmark.cpp)
-target_link_libraries(crowd_benchmark PRIVATE spherig_skinning spherig_runtime spherig_core benchmark::benchmark)
+target_link_libraries(crowd_benchmark PRIVATE spherig_skinning spherig_runtime spherig_core benchmark::benchmark
+                      TBB::tbb)
 target_compile_definitions(crowd_benchmark PRIVATE SPHERIG_DATA_DIR="${SPHERIG_DATA_DIR}")
 
 # Time per frame (refit + sphere self-collision) of random joint rotations vs the clip frames.

@@ -3,22 +3,32 @@
 // Prints characters per second with 1 and 2 threads, the scaling ratio (goal >= 1.8 on 2
 // cores) and the cost per character from 1 to 1,000 characters (goal: flat, i.e. linear total
 // cost). Joint matrices are precomputed (30 fps, every clip): the engine's animation is in
-// neither side; copying them into the instances is. A hash of the crowd's first frame (spheres
-// and contacts) is printed per case: it must not depend on the thread count.
+// neither side; copying them into the instances is, either by the caller before the update
+// (serial) or by the update's own tasks (CrowdUpdater::update with a prepare function). A hash
+// of the crowd's first frame (spheres and contacts) is printed per case: it must not depend on
+// the thread count or on who copies. The heap bytes one character owns are printed too.
 #include <cstdio>
-#include <ctime>
 #include <cstring>
+#include <ctime>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include <benchmark/benchmark.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include "spherig/character_rig.h"
 #include "spherig/crowd.h"
 #include "spherig/gltf_loader.h"
 #include "spherig/pose_sampler.h"
+#include "spherig/skinning.h"
+#include "spherig/sphere_refit.h"
 
 namespace {
 
@@ -49,20 +59,137 @@ const Fixture& fixture() {
   return f;
 }
 
-// Character i at frame `frame`: its own offset into the frame table.
-void pose_crowd(const Fixture& f, uint64_t frame, std::span<RigInstance> crowd) {
-  for (size_t i = 0; i < crowd.size(); ++i) {
-    const auto& m = f.frames[(frame + i * 37) % f.frames.size()];
-    std::memcpy(crowd[i].joint_matrices().data(), m.data(), m.size() * sizeof(glm::mat4));
+// The per-character layout before the per-frame block: one heap vector per buffer, room for a
+// contact per allowed sphere pair whatever the contact mode, nothing cache-line aligned; the
+// kernels of RigInstance::run with the default options, and CrowdUpdater's parallel loop.
+// Kept so that one run times both layouts side by side (docs/api.md, Crowds).
+class LegacyInstance {
+ public:
+  static LegacyInstance create(const SphereRig& rig) {
+    LegacyInstance out;
+    out.rig_ = &rig;
+    auto filter = CollisionFilter::create(rig.region_parents, CollisionFilterSettings{});
+    out.collider_ = SphereCollider::create(rig.sphere_regions, rig.sphere_joints, std::move(filter).value()).value();
+    if (!rig.contact_offsets.empty()) (void)out.collider_.set_offsets(rig.contact_offsets);
+    const SphereBinding& b = rig.binding;
+    out.matrices_.assign(rig.joint_count(), glm::mat4(1.0f));
+    out.skinned_.resize(b.vertices.size());
+    out.points_.resize(b.point_count());
+    out.scratch_.resize(b.max_points);
+    out.support_.resize(b.sphere_count());
+    out.spheres_.resize(b.sphere_count());
+    out.contacts_.resize(out.collider_.contact_bound());
+    out.summary_.resize(out.collider_.region_pair_bound());
+    return out;
   }
+  std::span<glm::mat4> joint_matrices() { return matrices_; }
+  std::span<const Sphere> spheres() const { return spheres_; }
+  std::span<const Contact> contacts() const { return std::span(contacts_).first(counts_.contacts); }
+  const Status& status() const { return status_; }
+  Status update() {
+    status_ = run();
+    return status_;
+  }
+
+ private:
+  Status run() {
+    const SphereRig& rig = *rig_;
+    skin_points(rig.bind_positions, rig.influences, rig.joints, rig.weights, matrices_, skinned_);
+    if (Status s = refit_spheres(rig.binding, skinned_, RefitState{points_, scratch_, support_}, spheres_); !s) return s;
+    ContactQuery query;
+    query.mode = ContactMode::kDeepestPerRegionPair;
+    auto counts = collider_.collide_self(spheres_, query, contacts_, summary_);
+    if (!counts) return Error{counts.error().message};
+    counts_ = counts.value();
+    return {};
+  }
+
+  // RigInstance's members before the block, unused ones included (the object's size).
+  const SphereRig* rig_ = nullptr;
+  RigOptions options_;
+  float margin_ = 0.0f;
+  SphereCollider collider_;
+  std::vector<glm::mat4> matrices_, skinning_;
+  std::vector<glm::vec3> skinned_;
+  std::vector<glm::vec3> points_;
+  std::vector<uint32_t> scratch_;
+  std::vector<RefitSupport> support_;
+  std::vector<glm::mat4> transforms_;
+  std::vector<Sphere> spheres_;
+  std::vector<Contact> contacts_;
+  std::vector<RegionPairContact> summary_;
+  ContactCounts counts_;
+  Status status_;
+};
+
+// CrowdUpdater::update's loop for the legacy layout (errors cannot happen on these frames).
+class LegacyUpdater {
+ public:
+  explicit LegacyUpdater(uint32_t threads) : arena_(int(threads)) {}
+  template <typename Prepare>
+  Status update(std::span<LegacyInstance> crowd, Prepare&& prepare) {
+    arena_.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, crowd.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t i = r.begin(); i != r.end(); ++i) {
+          prepare(i, crowd[i]);
+          (void)crowd[i].update();
+        }
+      });
+    });
+    for (const LegacyInstance& c : crowd)
+      if (!c.status()) return c.status();
+    return {};
+  }
+  Status update(std::span<LegacyInstance> crowd) {
+    return update(crowd, [](size_t, LegacyInstance&) {});
+  }
+
+ private:
+  tbb::task_arena arena_;
+};
+
+template <typename Instance>
+struct Layout;
+template <>
+struct Layout<RigInstance> {
+  using Updater = CrowdUpdater;
+  static RigInstance create(const SphereRig& rig) { return RigInstance::create(rig).value(); }
+};
+template <>
+struct Layout<LegacyInstance> {
+  using Updater = LegacyUpdater;
+  static LegacyInstance create(const SphereRig& rig) { return LegacyInstance::create(rig); }
+};
+
+// Character i at frame `frame`: its own offset into the frame table.
+template <typename Instance>
+void pose_character(const Fixture& f, uint64_t frame, size_t i, Instance& character) {
+  const auto& m = f.frames[(frame + i * 37) % f.frames.size()];
+  std::memcpy(character.joint_matrices().data(), m.data(), m.size() * sizeof(glm::mat4));
 }
 
-uint64_t crowd_hash(std::span<const RigInstance> crowd) {
+template <typename Instance>
+void pose_crowd(const Fixture& f, uint64_t frame, std::span<Instance> crowd) {
+  for (size_t i = 0; i < crowd.size(); ++i) pose_character(f, frame, i, crowd[i]);
+}
+
+// Bytes the heap has handed out (glibc; 0 elsewhere).
+double heap_bytes() {
+#if defined(__GLIBC__)
+  const struct mallinfo2 m = mallinfo2();
+  return double(m.uordblks) + double(m.hblkhd);
+#else
+  return 0.0;
+#endif
+}
+
+template <typename Instance>
+uint64_t crowd_hash(std::span<const Instance> crowd) {
   uint64_t h = 0xCBF29CE484222325ull;
   auto mix = [&](const void* p, size_t n) {
     for (size_t i = 0; i < n; ++i) h = (h ^ static_cast<const uint8_t*>(p)[i]) * 0x100000001B3ull;
   };
-  for (const RigInstance& r : crowd) {
+  for (const Instance& r : crowd) {
     mix(r.spheres().data(), r.spheres().size_bytes());
     for (const Contact& c : r.contacts()) mix(&c.depth, sizeof(float)), mix(&c.a, 2 * sizeof(uint32_t));
   }
@@ -76,28 +203,44 @@ double process_cpu() {
   return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
 }
 
-std::map<std::string, uint64_t>& hashes() {
-  static std::map<std::string, uint64_t> h;
+// First-frame hash per crowd size, per case (threads, layout, copy).
+std::map<uint32_t, std::map<std::string, uint64_t>>& hashes() {
+  static std::map<uint32_t, std::map<std::string, uint64_t>> h;
   return h;
 }
 
-void BM_Crowd(benchmark::State& state) {
+// Heap bytes per character of a 1,000-character crowd, per layout (0 legacy, 1 block).
+std::map<int, double>& bytes_per_character() {
+  static std::map<int, double> bytes;
+  return bytes;
+}
+
+template <typename Instance>
+void run_crowd(benchmark::State& state) {
   const Fixture& f = fixture();
   if (!f.problem.empty()) return state.SkipWithError(f.problem.c_str());
   const uint32_t threads = uint32_t(state.range(0)), characters = uint32_t(state.range(1));
-  std::vector<RigInstance> crowd;
-  for (uint32_t i = 0; i < characters; ++i) crowd.push_back(RigInstance::create(f.rig).value());
-  CrowdUpdater pool(threads);
-  pose_crowd(f, 0, crowd);
-  if (Status s = pool.update(crowd); !s) return state.SkipWithError(s.message().c_str());
-  const uint64_t h = crowd_hash(crowd);
-  const std::string key = std::to_string(characters) + " characters, " + std::to_string(threads) + " threads";
-  hashes()[key] = h;
-  uint64_t frame = 1, contacts = 0;
+  const bool in_tasks = state.range(3) != 0;
+  std::vector<Instance> crowd;
+  crowd.reserve(characters);
+  const double heap0 = heap_bytes();
+  for (uint32_t i = 0; i < characters; ++i) crowd.push_back(Layout<Instance>::create(f.rig));
+  if (characters == 1000) bytes_per_character()[int(state.range(2))] = (heap_bytes() - heap0) / characters;
+  typename Layout<Instance>::Updater pool(threads);
+  uint64_t frame = 0;
+  const auto update = [&] {
+    if (in_tasks) return pool.update(crowd, [&](size_t i, Instance& r) { pose_character(f, frame, i, r); });
+    pose_crowd(f, frame, std::span(crowd));
+    return pool.update(crowd);
+  };
+  if (Status s = update(); !s) return state.SkipWithError(s.message().c_str());
+  const std::string key = std::to_string(threads) + "T" + (state.range(2) ? "" : " legacy") + (in_tasks ? " in tasks" : "");
+  hashes()[characters][key] = crowd_hash(std::span<const Instance>(crowd));
+  uint64_t contacts = 0;
   const double cpu0 = process_cpu();
   for (auto _ : state) {
-    pose_crowd(f, frame++, crowd);
-    if (Status s = pool.update(crowd); !s) return state.SkipWithError(s.message().c_str());
+    ++frame;
+    if (Status s = update(); !s) return state.SkipWithError(s.message().c_str());
     contacts += crowd[0].contacts().size();
   }
   const double cpu = process_cpu() - cpu0;
@@ -107,9 +250,16 @@ void BM_Crowd(benchmark::State& state) {
   state.counters["characters"] = characters;
 }
 
+// layout 1: RigInstance and CrowdUpdater; 0: LegacyInstance. in_tasks 0: the caller copies every
+// character's matrices, then updates; 1: the update's tasks copy them (prepare).
+void BM_Crowd(benchmark::State& state) {
+  if (state.range(2) != 0) run_crowd<RigInstance>(state);
+  else run_crowd<LegacyInstance>(state);
+}
+
 BENCHMARK(BM_Crowd)
-    ->ArgNames({"threads", "characters"})
-    ->ArgsProduct({{1, 2}, {1, 10, 100, 1000}})
+    ->ArgNames({"threads", "characters", "layout", "in_tasks"})
+    ->ArgsProduct({{1, 2}, {1, 10, 100, 1000}, {1, 0}, {0, 1}})
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
@@ -125,7 +275,7 @@ void BM_OneCharacter(benchmark::State& state) {
   one.push_back(std::move(created).value());
   uint64_t frame = 0;
   for (auto _ : state) {
-    pose_crowd(f, frame++, one);
+    pose_crowd(f, frame++, std::span(one));
     if (Status s = one[0].update(); !s) return state.SkipWithError(s.message().c_str());
   }
 }
@@ -149,28 +299,42 @@ class CrowdReporter : public benchmark::ConsoleReporter {
     const Fixture& f = fixture();
     std::printf("\ncrowd of data/humanoid.glb: %u spheres, %u bound vertices, %u joints per character; real time\n",
                 f.rig.sphere_count(), f.rig.vertex_count(), f.rig.joint_count());
-    std::printf("%10s %11s %11s %7s %11s %11s %13s %13s\n", "characters", "1T chars/s", "2T chars/s", "2T/1T",
-                "1T us/char", "2T us/char", "1T CPU us/ch", "2T CPU us/ch");
-    for (int n : {1, 10, 100, 1000}) {
-      const double t1 = lookup(per_char_, 1, n), t2 = lookup(per_char_, 2, n);
-      if (t1 <= 0 || t2 <= 0) continue;
-      std::printf("%10d %11.0f %11.0f %7.2f %11.1f %11.1f %13.1f %13.1f\n", n, 1e6 / t1, 1e6 / t2, t1 / t2, t1, t2,
-                  lookup(cpu_, 1, n), lookup(cpu_, 2, n));
-    }
-    const double base = lookup(per_char_, 1, 1), big = lookup(per_char_, 1, 1000);
-    const double cbase = lookup(cpu_, 1, 1), cbig = lookup(cpu_, 1, 1000);
-    if (base > 0 && big > 0)
-      std::printf("cost per character at 1000 / at 1 (1 thread): real %.2f, CPU %.2f (1 = linear)\n", big / base,
-                  cbig / cbase);
+    for (int layout : {1, 0})
+      for (int in_tasks : {0, 1}) {
+        std::printf("%s, %s\n", layout ? "per-frame block (RigInstance)" : "legacy layout (a vector per buffer)",
+                    in_tasks ? "matrices copied by the update's tasks (CrowdUpdater::update(crowd, prepare)):"
+                             : "matrices copied by the caller before the update (serial):");
+        std::printf("%10s %11s %11s %7s %11s %11s %13s %13s\n", "characters", "1T chars/s", "2T chars/s", "2T/1T",
+                    "1T us/char", "2T us/char", "1T CPU us/ch", "2T CPU us/ch");
+        for (int n : {1, 10, 100, 1000}) {
+          const double t1 = lookup(per_char_, 1, n, layout, in_tasks), t2 = lookup(per_char_, 2, n, layout, in_tasks);
+          if (t1 <= 0 || t2 <= 0) continue;
+          std::printf("%10d %11.0f %11.0f %7.2f %11.1f %11.1f %13.1f %13.1f\n", n, 1e6 / t1, 1e6 / t2, t1 / t2, t1,
+                      t2, lookup(cpu_, 1, n, layout, in_tasks), lookup(cpu_, 2, n, layout, in_tasks));
+        }
+        const double base = lookup(per_char_, 1, 1, layout, in_tasks), big = lookup(per_char_, 1, 1000, layout, in_tasks);
+        const double cbase = lookup(cpu_, 1, 1, layout, in_tasks), cbig = lookup(cpu_, 1, 1000, layout, in_tasks);
+        if (base > 0 && big > 0)
+          std::printf("cost per character at 1000 / at 1 (1 thread): real %.2f, CPU %.2f (1 = linear)\n", big / base,
+                      cbig / cbase);
+      }
+    for (const auto& [layout, bytes] : bytes_per_character())
+      std::printf("heap per character (1,000 instances), %s: %.0f bytes\n", layout ? "block" : "legacy", bytes);
     std::printf("CPU us/ch counts every thread of the process: 2T/1T CPU near 1 means no parallel overhead,\n"
                 "so on an idle 2-core machine the real-time ratio approaches 2; on a loaded one it cannot.\n");
     const double refit = one_["BM_OneCharacter/query:0"], both = one_["BM_OneCharacter/query:1"];
     if (refit > 0 && both > 0)
       std::printf("one character, CPU us: refit %.1f, refit + query %.1f (query %.0f %%)\n", refit, both,
                   100.0 * (both - refit) / both);
-    std::printf("scaling goal: 2T/1T >= 1.8 on 2 cores\nfirst-frame hashes (equal across thread counts):\n");
-    for (const auto& [key, h] : hashes())
-      std::printf("  %-28s %016llx\n", key.c_str(), (unsigned long long)h);
+    std::printf("scaling goal: 2T/1T >= 1.8 on 2 cores\nfirst-frame hash of the crowd's spheres and contacts:\n");
+    for (const auto& [characters, cases] : hashes()) {
+      bool same = true;
+      for (const auto& [key, h] : cases) same = same && h == cases.begin()->second;
+      std::printf("  %4u characters: %016llx, %s\n", characters, (unsigned long long)cases.begin()->second,
+                  same ? "equal in every case (threads, layout, copy)" : "DIFFERS between cases:");
+      if (!same)
+        for (const auto& [key, h] : cases) std::printf("    %-20s %016llx\n", key.c_str(), (unsigned long long)h);
+    }
   }
 
  private:
@@ -178,9 +342,10 @@ class CrowdReporter : public benchmark::ConsoleReporter {
   static double per_character(const Run& run) {
     return run.real_accumulated_time * 1e6 / (double(run.iterations) * double(run.counters.at("characters").value));
   }
-  static double lookup(const std::map<std::string, double>& table, int threads, int n) {
+  static double lookup(const std::map<std::string, double>& table, int threads, int n, int layout, int in_tasks) {
     const auto it = table.find("BM_Crowd/threads:" + std::to_string(threads) + "/characters:" + std::to_string(n) +
-                                   "/real_time");
+                               "/layout:" + std::to_string(layout) + "/in_tasks:" + std::to_string(in_tasks) +
+                               "/real_time");
     return it == table.end() ? 0.0 : it->second;
   }
   std::map<std::string, double> per_char_, cpu_, one_;
