@@ -40,26 +40,34 @@ Result<RigInstance> RigInstance::create(const SphereRig& rig, const RigOptions& 
   const size_t contacts = options.contacts == ContactMode::kAll   ? out.collider_.contact_bound()
                           : options.contacts == ContactMode::kAny ? std::min<size_t>(1, out.collider_.contact_bound())
                                                                   : out.collider_.region_pair_bound();
-  size_t bytes = 0;
-  const auto place = [&bytes]<typename T>(Slice<T>& slice, size_t n) {
-    slice = {bytes, n};
-    bytes += (n * sizeof(T) + sizeof(CacheLine) - 1) / sizeof(CacheLine) * sizeof(CacheLine);
+  size_t bytes = 0, stack = 0;
+  const auto place = [&bytes, &stack]<typename T>(Slice<T>& slice, size_t n, bool scratch) {
+    const size_t need = (n * sizeof(T) + sizeof(CacheLine) - 1) / sizeof(CacheLine) * sizeof(CacheLine);
+    if (scratch && stack + need <= kStackBytes) {
+      slice = {stack, n, true};
+      stack += need;
+    } else {
+      slice = {bytes, n, false};
+      bytes += need;
+    }
   };
-  place(out.matrices_, rig.joint_count());
-  place(out.skinning_, options.space == JointSpace::kWorld ? rig.joint_count() : 0);
-  place(out.transforms_, rigid ? b.sphere_count() : 0);
-  place(out.skinned_, rigid ? 0 : b.vertices.size());
-  place(out.points_, rigid ? 0 : b.point_count());
-  place(out.scratch_, rigid ? 0 : b.max_points);
-  place(out.support_, rigid ? 0 : b.sphere_count());
-  place(out.spheres_, b.sphere_count());
-  place(out.contacts_, contacts);
-  place(out.summary_, out.collider_.region_pair_bound());
+  place(out.matrices_, rig.joint_count(), false);
+  place(out.skinning_, options.space == JointSpace::kWorld ? rig.joint_count() : 0, true);
+  place(out.transforms_, rigid ? b.sphere_count() : 0, true);
+  place(out.skinned_, rigid ? 0 : b.vertices.size(), !options.keep_skinned);
+  place(out.points_, rigid ? 0 : b.point_count(), true);
+  place(out.scratch_, rigid ? 0 : b.max_points, true);
+  place(out.support_, rigid ? 0 : b.sphere_count(), false);
+  place(out.spheres_, b.sphere_count(), false);
+  place(out.contacts_, contacts, false);
+  place(out.summary_, out.collider_.region_pair_bound(), false);
   out.block_.resize(bytes / sizeof(CacheLine));
-  // Start every buffer's elements' lifetimes (the block holds only bytes until now).
+  // Start the block's elements' lifetimes (it holds only bytes until now); update() writes its
+  // scratch before reading it.
   const auto start = [&out]<typename T>(Slice<T> slice, const T& value) {
-    std::uninitialized_fill_n(reinterpret_cast<T*>(reinterpret_cast<std::byte*>(out.block_.data()) + slice.offset),
-                              slice.size, value);
+    if (!slice.stack)
+      std::uninitialized_fill_n(reinterpret_cast<T*>(reinterpret_cast<std::byte*>(out.block_.data()) + slice.offset),
+                                slice.size, value);
   };
   start(out.matrices_, glm::mat4(1.0f));
   start(out.skinning_, glm::mat4(1.0f));
@@ -94,17 +102,18 @@ Status RigInstance::update() {
 
 Status RigInstance::run() {
   const SphereRig& rig = *rig_;
+  alignas(CacheLine) std::byte stack[kStackBytes];  // scratch slices (create() placed them)
   const std::span<const glm::mat4> matrices = view(matrices_);
   std::span<const glm::mat4> skinning = matrices;
   if (options_.space == JointSpace::kWorld) {
     // The formula of pose_sampler.h, so world matrices give the same bits as its palette.
-    const std::span<glm::mat4> out = view(skinning_);
+    const std::span<glm::mat4> out = view(skinning_, stack);
     for (size_t j = 0; j < matrices.size(); ++j) out[j] = matrices[j] * rig.inverse_binds[j];
     skinning = out;
   }
   const std::span<Sphere> spheres = view(spheres_);
   if (options_.refit == RigRefit::kRigid) {
-    const std::span<glm::mat4> transforms = view(transforms_);
+    const std::span<glm::mat4> transforms = view(transforms_, stack);
     for (size_t k = 0; k < spheres.size(); ++k) transforms[k] = skinning[rig.sphere_joints[k]];
     rigid_spheres(rig.binding, transforms, spheres);
     for (size_t k = 0; k < spheres.size(); ++k) {
@@ -114,11 +123,10 @@ Status RigInstance::run() {
         return Error{"rig instance: spheres[" + std::to_string(k) + "]: non-finite after the rigid move"};
     }
   } else {
-    const std::span<glm::vec3> skinned = view(skinned_);
+    const std::span<glm::vec3> skinned = view(skinned_, stack);
     skin_points(rig.bind_positions, rig.influences, rig.joints, rig.weights, skinning, skinned);
-    if (Status s = refit_spheres(rig.binding, skinned, RefitState{view(points_), view(scratch_), view(support_)}, spheres);
-        !s)
-      return s;
+    const RefitState state{view(points_, stack), view(scratch_, stack), view(support_)};
+    if (Status s = refit_spheres(rig.binding, skinned, state, spheres); !s) return s;
   }
   counts_ = ContactCounts{};
   if (!options_.query) return {};

@@ -135,6 +135,7 @@ TEST(CrowdUpdater, ACrowdOfEveryModeGivesTheSequentialBitsAndUntruncatedContacts
         o.space = space;
         o.contacts = mode;
         o.margin = mode == ContactMode::kAll ? 0.01f : 0.0f;
+        o.keep_skinned = mode == ContactMode::kAny;
         options.push_back(o);
       }
   std::vector<RigInstance> sequential = make_crowd(f.rig, options), two = make_crowd(f.rig, options);

@@ -2,10 +2,11 @@
 // the same spheres as CharacterRefit and the same contacts as SelfCollision, bit for bit, on
 // every frame of every clip of the default character (skinning and world matrices, closed form
 // and rigid); at the bind pose it gives the rest spheres; a frame allocates nothing; bad
-// matrices and options are refused with a message.
+// matrices and options are refused with a message; the skinned vertices are kept only when asked.
 #include "spherig/rig_instance.h"
 
 #include <cmath>
+#include <cstring>
 
 #include <gtest/gtest.h>
 
@@ -13,6 +14,7 @@
 #include "spherig/character_refit.h"
 #include "spherig/pose_sampler.h"
 #include "spherig/self_collision.h"
+#include "spherig/skinning.h"
 #include "support/allocation_counter.h"
 
 namespace spherig {
@@ -209,6 +211,28 @@ TEST(RigInstance, InstancesOfOneRigAreIndependent) {
   RigInstance moved = std::move(a);
   for (uint32_t k = 0; k < f.rig.sphere_count(); ++k)
     EXPECT_TRUE(same_bits(moved.spheres()[k], c.spheres()[k])) << k;
+}
+
+// The skinned bound vertices are update()'s scratch unless kept; kept, they are skin_points'
+// output on the same matrices, and keeping them changes no sphere.
+TEST(RigInstance, KeepsTheSkinnedVerticesOnlyWhenAsked) {
+  const auto& f = humanoid_rig();
+  ASSERT_TRUE(f.ok);
+  RigOptions keep;
+  keep.keep_skinned = true;
+  RigInstance plain = make_instance(f.rig), kept = make_instance(f.rig, keep);
+  Pose pose = make_pose(f.character);
+  const Clip& clip = f.character.clips.front();
+  sample_pose(f.character, &clip, clip.start + 0.5f * clip.duration, TimeWrap::kClamp, pose);
+  ASSERT_TRUE(plain.update(pose.skinning));
+  ASSERT_TRUE(kept.update(pose.skinning));
+  EXPECT_TRUE(plain.skinned_vertices().empty());
+  std::vector<glm::vec3> want(f.rig.vertex_count());
+  skin_points(f.rig.bind_positions, f.rig.influences, f.rig.joints, f.rig.weights, pose.skinning, want);
+  ASSERT_EQ(kept.skinned_vertices().size(), want.size());
+  EXPECT_EQ(std::memcmp(kept.skinned_vertices().data(), want.data(), want.size() * sizeof(glm::vec3)), 0);
+  for (uint32_t k = 0; k < f.rig.sphere_count(); ++k)
+    EXPECT_TRUE(same_bits(plain.spheres()[k], kept.spheres()[k])) << k;
 }
 
 TEST(RigInstance, RejectsNonFiniteMatricesNamingTheSphere) {

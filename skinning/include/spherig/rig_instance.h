@@ -5,7 +5,7 @@
 // spheres and contacts are then read from spheres() / contacts() / summary().
 //
 // Needs only a SphereRig (sphere_rig.h): no glTF, no tinygltf. Everything is sized at
-// create(): update() allocates nothing. Distinct instances share nothing mutable, so
+// create(): update() allocates nothing (and uses up to 16 KB of stack for its scratch). Distinct instances share nothing mutable, so
 // different threads may update different instances at once (crowd.h does); one instance is
 // not thread-safe. Instances move and copy (a copy keeps every buffer's size, so its frames
 // allocate nothing either, and it shares only the rig); the rig must outlive them.
@@ -45,6 +45,7 @@ enum class RigRefit : uint8_t {
 struct RigOptions {
   JointSpace space = JointSpace::kSkinning;
   RigRefit refit = RigRefit::kClosed;
+  bool keep_skinned = false;               // keep the skinned bound vertices for skinned_vertices()
   bool query = true;                       // run the self-collision query in update()
   ContactMode contacts = ContactMode::kDeepestPerRegionPair;  // sphere_collider.h; as SelfCollision
   float margin = 0.0f;                     // contact margin, fraction of rig.diagonal (>= 0)
@@ -89,8 +90,11 @@ class alignas(64) RigInstance {
   std::span<const Contact> contacts() const { return view(contacts_).first(counts_.contacts); }
   std::span<const RegionPairContact> summary() const { return view(summary_).first(counts_.region_pairs); }
   const ContactCounts& counts() const { return counts_; }
-  // The bound vertices skinned this frame (binding.vertices order; empty in rigid mode).
-  std::span<const glm::vec3> skinned_vertices() const { return view(skinned_); }
+  // The bound vertices skinned this frame (binding.vertices order); empty unless
+  // options().keep_skinned (otherwise they are scratch of update()) and in rigid mode.
+  std::span<const glm::vec3> skinned_vertices() const {
+    return options_.keep_skinned ? view(skinned_) : std::span<const glm::vec3>{};
+  }
 
   const SphereRig& rig() const { return *rig_; }
   const RigOptions& options() const { return options_; }
@@ -101,10 +105,17 @@ class alignas(64) RigInstance {
   struct alignas(64) CacheLine {
     std::byte bytes[64];
   };
-  // Where one buffer lives in block_: byte offset (a multiple of 64) and element count.
+  // Buffers that one update() writes before reading and forgets afterwards (the world-to-skinning
+  // products, rigid transforms, skinned vertices unless kept, defining points, min-ball scratch)
+  // live in this many bytes of update()'s stack when they fit: a crowd's threads then reuse their
+  // own cache-hot scratch instead of streaming every instance's through memory (docs/api.md).
+  static constexpr size_t kStackBytes = 16384;
+  // Where one buffer lives: byte offset (a multiple of 64) in block_ or in update()'s stack
+  // area, and element count.
   template <typename T>
   struct Slice {
     size_t offset = 0, size = 0;
+    bool stack = false;
   };
   template <typename T>
   std::span<T> view(Slice<T> s) {
@@ -114,6 +125,11 @@ class alignas(64) RigInstance {
   std::span<const T> view(Slice<T> s) const {
     return {std::launder(reinterpret_cast<const T*>(reinterpret_cast<const std::byte*>(block_.data()) + s.offset)),
             s.size};
+  }
+  // A scratch buffer of update(): in its stack area `stack` or in block_.
+  template <typename T>
+  std::span<T> view(Slice<T> s, std::byte* stack) {
+    return s.stack ? std::span<T>(reinterpret_cast<T*>(stack + s.offset), s.size) : view(s);
   }
 
   RigInstance() = default;
@@ -126,6 +142,7 @@ class alignas(64) RigInstance {
   // The per-frame buffers, in the order update() touches them; only those the options need
   // (skinning_: kWorld; transforms_: kRigid; skinned_ to support_: kClosed) and contacts_ only
   // as long as the contact mode can fill (kAll: contact_bound, kAny: 1, deepest: one per pair).
+  // skinning_, transforms_, skinned_ (unless kept), points_ and scratch_ are update()'s scratch.
   std::vector<CacheLine> block_;
   Slice<glm::mat4> matrices_, skinning_, transforms_;
   Slice<glm::vec3> skinned_, points_;
