@@ -95,7 +95,8 @@ class LegacyInstance {
   Status run() {
     const SphereRig& rig = *rig_;
     skin_points(rig.bind_positions, rig.influences, rig.joints, rig.weights, matrices_, skinned_);
-    if (Status s = refit_spheres(rig.binding, skinned_, RefitState{points_, scratch_, support_}, spheres_); !s) return s;
+    const RefitState state{points_, scratch_, support_};
+    if (Status s = refit_spheres(rig.binding, skinned_, state, spheres_); !s) return s;
     ContactQuery query;
     query.mode = ContactMode::kDeepestPerRegionPair;
     auto counts = collider_.collide_self(spheres_, query, contacts_, summary_);
@@ -153,11 +154,13 @@ struct Layout;
 template <>
 struct Layout<RigInstance> {
   using Updater = CrowdUpdater;
+  static constexpr const char* kName = "block";
   static RigInstance create(const SphereRig& rig) { return RigInstance::create(rig).value(); }
 };
 template <>
 struct Layout<LegacyInstance> {
   using Updater = LegacyUpdater;
+  static constexpr const char* kName = "legacy";
   static LegacyInstance create(const SphereRig& rig) { return LegacyInstance::create(rig); }
 };
 
@@ -234,7 +237,8 @@ void run_crowd(benchmark::State& state) {
     return pool.update(crowd);
   };
   if (Status s = update(); !s) return state.SkipWithError(s.message().c_str());
-  const std::string key = std::to_string(threads) + "T" + (state.range(2) ? "" : " legacy") + (in_tasks ? " in tasks" : "");
+  const std::string key =
+      std::to_string(threads) + "T" + (state.range(2) ? "" : " legacy") + (in_tasks ? " in tasks" : "");
   hashes()[characters][key] = crowd_hash(std::span<const Instance>(crowd));
   uint64_t contacts = 0;
   const double cpu0 = process_cpu();
@@ -312,7 +316,8 @@ class CrowdReporter : public benchmark::ConsoleReporter {
           std::printf("%10d %11.0f %11.0f %7.2f %11.1f %11.1f %13.1f %13.1f\n", n, 1e6 / t1, 1e6 / t2, t1 / t2, t1,
                       t2, lookup(cpu_, 1, n, layout, in_tasks), lookup(cpu_, 2, n, layout, in_tasks));
         }
-        const double base = lookup(per_char_, 1, 1, layout, in_tasks), big = lookup(per_char_, 1, 1000, layout, in_tasks);
+        const double base = lookup(per_char_, 1, 1, layout, in_tasks);
+        const double big = lookup(per_char_, 1, 1000, layout, in_tasks);
         const double cbase = lookup(cpu_, 1, 1, layout, in_tasks), cbig = lookup(cpu_, 1, 1000, layout, in_tasks);
         if (base > 0 && big > 0)
           std::printf("cost per character at 1000 / at 1 (1 thread): real %.2f, CPU %.2f (1 = linear)\n", big / base,
@@ -351,9 +356,45 @@ class CrowdReporter : public benchmark::ConsoleReporter {
   std::map<std::string, double> per_char_, cpu_, one_;
 };
 
+// F frames of one N-character crowd on one thread (matrices copied by the caller), then the
+// hash: a fixed amount of work for valgrind --tool=cachegrind, whose miss counts do not depend
+// on the machine's load. Misses per character per frame: the difference of two runs with
+// different F, divided by N times the difference of F.
+template <typename Instance>
+int fixed_frames(uint32_t characters, uint32_t frames) {
+  const Fixture& f = fixture();
+  if (!f.problem.empty()) return std::fprintf(stderr, "%s\n", f.problem.c_str()), 1;
+  std::vector<Instance> crowd;
+  crowd.reserve(characters);
+  for (uint32_t i = 0; i < characters; ++i) crowd.push_back(Layout<Instance>::create(f.rig));
+  typename Layout<Instance>::Updater pool(1);
+  for (uint32_t frame = 0; frame < frames; ++frame) {
+    pose_crowd(f, frame, std::span(crowd));
+    if (Status s = pool.update(crowd); !s) return std::fprintf(stderr, "%s\n", s.message().c_str()), 1;
+  }
+  std::printf("%u frames of %u characters, %s layout: hash %016llx\n", frames, characters,
+              Layout<Instance>::kName, (unsigned long long)crowd_hash(std::span<const Instance>(crowd)));
+  return 0;
+}
+
 }  // namespace
 
+// Flags of our own: --frames=F [--characters=N (1000)] [--layout=0 legacy | 1 block (1)] runs
+// fixed_frames instead of the benchmarks.
 int main(int argc, char** argv) {
+  uint32_t frames = 0, characters = 1000, layout = 1;
+  int kept = 1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    const auto value = [&](const char* flag) { return uint32_t(std::stoul(arg.substr(std::strlen(flag)))); };
+    if (arg.rfind("--frames=", 0) == 0) frames = value("--frames=");
+    else if (arg.rfind("--characters=", 0) == 0) characters = value("--characters=");
+    else if (arg.rfind("--layout=", 0) == 0) layout = value("--layout=");
+    else argv[kept++] = argv[i];
+  }
+  argc = kept;
+  if (frames > 0)
+    return layout ? fixed_frames<RigInstance>(characters, frames) : fixed_frames<LegacyInstance>(characters, frames);
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   CrowdReporter reporter;

@@ -5,9 +5,9 @@
 // spheres and contacts are then read from spheres() / contacts() / summary().
 //
 // Needs only a SphereRig (sphere_rig.h): no glTF, no tinygltf. Everything is sized at
-// create(): update() allocates nothing (and uses up to 16 KB of stack for its scratch). Distinct instances share nothing mutable, so
-// different threads may update different instances at once (crowd.h does); one instance is
-// not thread-safe. Instances move and copy (a copy keeps every buffer's size, so its frames
+// create(): update() allocates nothing (and uses up to 16 KB of stack for its scratch).
+// Distinct instances share nothing mutable, so different threads may update different
+// instances at once (crowd.h does); one instance is not thread-safe. Instances move and copy (a copy keeps every buffer's size, so its frames
 // allocate nothing either, and it shares only the rig); the rig must outlive them.
 #pragma once
 
