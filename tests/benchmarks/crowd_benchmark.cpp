@@ -6,7 +6,9 @@
 // neither side; copying them into the instances is, either by the caller before the update
 // (serial) or by the update's own tasks (CrowdUpdater::update with a prepare function). A hash
 // of the crowd's first frame (spheres and contacts) is printed per case: it must not depend on
-// the thread count or on who copies. The heap bytes one character owns are printed too.
+// the thread count, on who copies or on the layout (the current one, and the old one kept to be
+// timed beside it). The heap bytes one character owns are printed too; --frames=F runs a fixed
+// workload for cachegrind instead (main).
 #include <cstdio>
 #include <cstring>
 #include <ctime>
@@ -105,17 +107,14 @@ class LegacyInstance {
     return {};
   }
 
-  // RigInstance's members before the block, unused ones included (the object's size).
+  // RigInstance's members before the block that the default options use.
   const SphereRig* rig_ = nullptr;
-  RigOptions options_;
-  float margin_ = 0.0f;
   SphereCollider collider_;
-  std::vector<glm::mat4> matrices_, skinning_;
+  std::vector<glm::mat4> matrices_;
   std::vector<glm::vec3> skinned_;
   std::vector<glm::vec3> points_;
   std::vector<uint32_t> scratch_;
   std::vector<RefitSupport> support_;
-  std::vector<glm::mat4> transforms_;
   std::vector<Sphere> spheres_;
   std::vector<Contact> contacts_;
   std::vector<RegionPairContact> summary_;
