@@ -4,11 +4,14 @@
 #include "spherig/sphere_refit.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
-#include <limits>
 #include <string>
 
 #include <glm/geometric.hpp>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "refit_kernel.h"
 #include "spherig/min_ball.h"
@@ -18,6 +21,34 @@ namespace spherig {
 using glm::dvec3;
 
 namespace detail {
+namespace {
+
+// Square roots of two lanes at once: one SSE2 instruction (the refit is bound by the square-root
+// unit, and a packed root costs what a scalar one does), correctly rounded, so the bits of
+// std::sqrt; no errno check either. Scalar elsewhere.
+struct Roots {
+  double a, b;
+};
+Roots sqrt2(double a, double b) {
+#if defined(__SSE2__)
+  const __m128d r = _mm_sqrt_pd(_mm_set_pd(b, a));
+  return {_mm_cvtsd_f64(r), _mm_cvtsd_f64(_mm_unpackhi_pd(r, r))};
+#else
+  return {std::sqrt(a), std::sqrt(b)};
+#endif
+}
+
+// 1 / sqrt of two lanes, the bits of 1.0 / std::sqrt (packed division as well).
+Roots inverse_sqrt2(double a, double b) {
+#if defined(__SSE2__)
+  const __m128d r = _mm_div_pd(_mm_set1_pd(1.0), _mm_sqrt_pd(_mm_set_pd(b, a)));
+  return {_mm_cvtsd_f64(r), _mm_cvtsd_f64(_mm_unpackhi_pd(r, r))};
+#else
+  return {1.0 / std::sqrt(a), 1.0 / std::sqrt(b)};
+#endif
+}
+
+}  // namespace
 
 bool rule_centre(const SphereBinding& binding, uint32_t k, std::span<const glm::vec3> skinned,
                  std::span<const glm::vec3> points, std::span<uint32_t> scratch, RefitSupport& support,
@@ -68,7 +99,8 @@ glm::dmat3 offset_frame(const SphereBinding& binding, uint32_t k, std::span<cons
   // per vector instead of two, the same bits.
   const double e2 = glm::dot(e, e), n2 = glm::dot(n, n);
   if (!(e2 > 0.0) || !(n2 > 0.0)) return glm::dmat3(1.0);
-  const dvec3 x = e * (1.0 / std::sqrt(e2)), z = n * (1.0 / std::sqrt(n2));
+  const Roots inv = inverse_sqrt2(e2, n2);
+  const dvec3 x = e * inv.a, z = n * inv.b;
   return glm::dmat3(x, glm::cross(z, x), z);
 }
 
@@ -83,23 +115,30 @@ double farthest(const SphereBinding& binding, uint32_t k, const glm::vec3& centr
                 std::span<const glm::vec3> points) {
   const uint32_t first = binding.first_point(k);
   const dvec3 c(centre);
-  // sqrt is correctly rounded, hence monotonic: the points without slack (most) need one square
-  // root of their largest squared distance, the same bits as the largest distance.
-  double far = 0.0, far2 = 0.0;
-  for (uint32_t i = 0; i < points.size(); ++i) {
+  // One square root per point (two at a time) and no branch on the slack (sqrt(d2) - 0 is
+  // sqrt(d2) exactly): most points have slack, in no predictable order.
+  const float* slack = binding.point_slack.data() + first;
+  auto d2 = [&](uint32_t i) {
     const dvec3 d = dvec3(points[i]) - c;
-    const double d2 = glm::dot(d, d), slack = double(binding.point_slack[first + i]);
-    if (slack == 0.0) far2 = std::max(far2, d2);
-    else far = std::max(far, std::sqrt(d2) - slack);
+    return glm::dot(d, d);
+  };
+  double far = 0.0;
+  const uint32_t n = uint32_t(points.size());
+  for (uint32_t i = 0; i < n; i += 2) {
+    const uint32_t j = i + 1 < n ? i + 1 : i;  // an odd count repeats its last point
+    const Roots r = sqrt2(d2(i), d2(j));
+    far = std::max(far, r.a - double(slack[i]));
+    far = std::max(far, r.b - double(slack[j]));
   }
-  return std::max(far, std::sqrt(far2));
+  return far;
 }
 
 float offset_radius(const SphereBinding& binding, uint32_t k, double far) {
   const double r = far + double(binding.margins[k]);
-  float out = float(r);
-  if (double(out) < r) out = std::nextafter(out, std::numeric_limits<float>::infinity());
-  return out;
+  const float out = float(r);
+  // Round up without a branch or a libm call: r >= 0, so the next float up is the next bit
+  // pattern (NaN and infinity stay as they are: NaN < r and inf < r are false).
+  return std::bit_cast<float>(std::bit_cast<uint32_t>(out) + uint32_t(double(out) < r));
 }
 
 }  // namespace detail
@@ -110,7 +149,10 @@ void evaluate_points(const SphereBinding& binding, std::span<const glm::vec3> sk
   for (uint32_t i = 0; i < n; ++i) {
     const glm::uvec3 s = binding.point_slots[i];
     const glm::vec3 w = binding.point_weights[i];
-    points[i] = w.x * skinned[s.x] + w.y * skinned[s.y] + w.z * skinned[s.z];
+    // A point snapped to a vertex (BindOptions::snap_to_vertices, most of them) is that vertex:
+    // 1 p + 0 p + 0 p gives p's bits for finite p (signed zeros included).
+    if (s.x == s.y && s.x == s.z && w == glm::vec3(1.0f, 0.0f, 0.0f)) points[i] = skinned[s.x];
+    else points[i] = w.x * skinned[s.x] + w.y * skinned[s.y] + w.z * skinned[s.z];
   }
 }
 

@@ -6,8 +6,6 @@
 #include <string>
 #include <utility>
 
-#include "spherig/skinning.h"
-
 namespace spherig {
 
 Result<CharacterRefit> CharacterRefit::create(const Character& character, const CharacterFit& fit,
@@ -48,6 +46,7 @@ Result<CharacterRefit> CharacterRefit::create(const Character& character, Sphere
   out.buffers_ = std::make_unique<RefitBuffers>(binding);
   out.refiner_ = std::make_unique<SphereRefiner>(binding);
   out.pose_ = make_pose(character);
+  out.skin_ = pack_skin(character, binding.vertices);
   out.skinned_.resize(binding.vertices.size());
   out.transforms_.resize(spheres);
   out.closed_.resize(spheres);
@@ -76,7 +75,7 @@ Status CharacterRefit::update(std::span<const glm::mat4> skinning) {
     rigid_spheres(binding_, transforms_, spheres_);
     return {};
   }
-  skin_positions(*character_, skinning, binding_.vertices, skinned_);
+  skin_packed(skin_, skinning, skinned_);
   if (Status s = refit_spheres(binding_, skinned_, buffers_->state(), closed_); !s) return s;
   if (options_.mode == RefitMode::kClosed) {
     std::copy(closed_.begin(), closed_.end(), spheres_.begin());

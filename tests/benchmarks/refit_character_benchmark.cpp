@@ -1,9 +1,13 @@
 // Per-frame sphere update on whole characters, next to the full-mesh LBS of the same frames
 // (issue 5 goals): closed-form refit of all spheres (subset LBS + refit) / full LBS, goal <= 0.1;
 // Ceres-refined update / full LBS, goal <= 5; rigid baseline / closed form, for scale. All in one
-// run, single thread, on data/humanoid.glb, CesiumMan (the human with the most vertices in
-// ../shared/data) and BrainStem (bigger, a robot). Every update cycles through 30 frames of the
-// first clip (skinning matrices precomputed), so pose sampling is in neither side.
+// run, single thread, on data/humanoid.glb, CesiumMan and BrainStem (the biggest mesh in
+// ../shared/data, a robot). The spheres are fitted as `spherig fit` does by default: a budget of
+// 128 spheres (or one per region when there are more regions); the unbudgeted fit of the
+// library defaults is measured beside it. Every update cycles through 30 frames of the first
+// clip (skinning matrices precomputed), so pose sampling is in neither side. Ratios use the
+// fastest repetition of each benchmark (--benchmark_repetitions=N; the machine is shared).
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -24,14 +28,24 @@ namespace {
 using namespace spherig;
 
 constexpr uint32_t kFrames = 30;
+constexpr uint32_t kBudget = 128;  // examples/spherig/fit_options.h kDefaultMaxSpheres
+
+// One runtime of a fit and a binding.
+struct Variant {
+  std::unique_ptr<CharacterRefit> refit;
+  uint32_t spheres = 0, vertices = 0, points = 0;
+};
+
+enum class Kind { kClosed, kCeres, kRigid, kEveryContact, kFourPoints, kClosedUnbudgeted, kCeresUnbudgeted };
+constexpr Kind kKinds[] = {Kind::kClosed, Kind::kCeres, Kind::kRigid, Kind::kEveryContact, Kind::kFourPoints,
+                           Kind::kClosedUnbudgeted, Kind::kCeresUnbudgeted};
 
 struct Fixture {
   Character character;
   std::vector<std::vector<glm::mat4>> frames;  // skinning matrices per frame
-  std::unique_ptr<CharacterRefit> closed, ceres, rigid, closed_all;  // closed_all: every contact bound
-  std::unique_ptr<CharacterRefit> closed_six;  // 6 points per level sphere (the default until session 3)
-  uint32_t spheres = 0, bound_vertices = 0, points = 0, all_vertices = 0, all_points = 0, six_vertices = 0,
-           six_points = 0;
+  PackedSkin all;                              // every vertex packed (full LBS with the subset kernel)
+  std::map<Kind, Variant> variants;
+  uint32_t budget = 0;
   std::string problem;
 };
 
@@ -43,6 +57,27 @@ const std::map<std::string, std::string>& files() {
   return f;
 }
 
+Status add_variant(Fixture& f, Kind kind, const CharacterFit& fit) {
+  CharacterRefitOptions options;
+  options.mode = kind == Kind::kCeres || kind == Kind::kCeresUnbudgeted ? RefitMode::kCeres
+                 : kind == Kind::kRigid                                 ? RefitMode::kRigid
+                                                                        : RefitMode::kClosed;
+  options.refine.diagonal = fit.body.diagonal;
+  BindOptions bind;
+  if (kind == Kind::kEveryContact) bind = kEveryContact;  // session 1
+  if (kind == Kind::kFourPoints) bind.level_points = 4;   // the default until session 4
+  auto binding = bind_spheres(f.character.bind_mesh, fit.body.set, bind);
+  if (!binding) return Error{binding.error().message};
+  auto r = CharacterRefit::create(f.character, std::move(binding).value(), fit.sphere_joint, options);
+  if (!r) return Error{r.error().message};
+  Variant& v = f.variants[kind];
+  v.refit = std::make_unique<CharacterRefit>(std::move(r).value());
+  v.spheres = v.refit->binding().sphere_count();
+  v.vertices = uint32_t(v.refit->binding().vertices.size());
+  v.points = v.refit->binding().point_count();
+  return {};
+}
+
 Fixture& fixture(const std::string& name) {
   static std::map<std::string, std::unique_ptr<Fixture>> cache;
   auto& slot = cache[name];
@@ -52,8 +87,14 @@ Fixture& fixture(const std::string& name) {
   auto c = load_character(files().at(name));
   if (!c) return f.problem = c.error().message, f;
   f.character = std::move(c).value();
-  auto fit = fit_character(f.character, CharacterFitOptions{});
+  CharacterFitOptions budgeted;
+  auto plan = plan_character_fit(f.character, budgeted);
+  if (!plan) return f.problem = plan.error().message, f;
+  f.budget = budgeted.body.max_spheres = std::max(kBudget, uint32_t(plan.value().specs.size()));
+  auto fit = fit_character(f.character, budgeted);
   if (!fit) return f.problem = fit.error().message, f;
+  auto unbudgeted = fit_character(f.character, CharacterFitOptions{});
+  if (!unbudgeted) return f.problem = unbudgeted.error().message, f;
   Pose pose = make_pose(f.character);
   const Clip* clip = f.character.clips.empty() ? nullptr : &f.character.clips[0];
   for (uint32_t k = 0; k < kFrames; ++k) {
@@ -61,39 +102,13 @@ Fixture& fixture(const std::string& name) {
     sample_pose(f.character, clip, t, TimeWrap::kClamp, pose);
     f.frames.push_back(pose.skinning);
   }
-  for (auto [mode, out] : {std::pair{RefitMode::kClosed, &f.closed}, std::pair{RefitMode::kCeres, &f.ceres},
-                           std::pair{RefitMode::kRigid, &f.rigid}}) {
-    CharacterRefitOptions options;
-    options.mode = mode;
-    options.refine.diagonal = fit.value().body.diagonal;
-    auto r = CharacterRefit::create(f.character, fit.value(), options);
-    if (!r) return f.problem = r.error().message, f;
-    *out = std::make_unique<CharacterRefit>(std::move(r).value());
+  std::vector<uint32_t> every(f.character.vertex_count());
+  for (uint32_t v = 0; v < every.size(); ++v) every[v] = v;
+  f.all = pack_skin(f.character, every);
+  for (Kind kind : kKinds) {
+    const bool free = kind == Kind::kClosedUnbudgeted || kind == Kind::kCeresUnbudgeted;
+    if (Status s = add_variant(f, kind, free ? unbudgeted.value() : fit.value()); !s) return f.problem = s.message(), f;
   }
-  {
-    // The binding of session 1, for the before/after ratio: every contact, whole triangles.
-    auto all = bind_spheres(f.character.bind_mesh, fit.value().body.set, BindOptions{0, 0, false, true});
-    if (!all) return f.problem = all.error().message, f;
-    auto r = CharacterRefit::create(f.character, std::move(all).value(), fit.value().sphere_joint, CharacterRefitOptions{});
-    if (!r) return f.problem = r.error().message, f;
-    f.closed_all = std::make_unique<CharacterRefit>(std::move(r).value());
-    f.all_vertices = uint32_t(f.closed_all->binding().vertices.size());
-    f.all_points = f.closed_all->binding().point_count();
-  }
-  {
-    BindOptions six;
-    six.level_points = 6;
-    auto b = bind_spheres(f.character.bind_mesh, fit.value().body.set, six);
-    if (!b) return f.problem = b.error().message, f;
-    auto r = CharacterRefit::create(f.character, std::move(b).value(), fit.value().sphere_joint, CharacterRefitOptions{});
-    if (!r) return f.problem = r.error().message, f;
-    f.closed_six = std::make_unique<CharacterRefit>(std::move(r).value());
-    f.six_vertices = uint32_t(f.closed_six->binding().vertices.size());
-    f.six_points = f.closed_six->binding().point_count();
-  }
-  f.spheres = f.closed->binding().sphere_count();
-  f.bound_vertices = uint32_t(f.closed->binding().vertices.size());
-  f.points = f.closed->binding().point_count();
   return f;
 }
 
@@ -110,16 +125,25 @@ void BM_FullLbs(benchmark::State& state, const char* name) {
   }
 }
 
-enum class Binding { kDefault, kEveryContact, kSix };
-
-void BM_Update(benchmark::State& state, const char* name, RefitMode mode, Binding binding = Binding::kDefault) {
+// The full mesh through the packed kernel the runtime uses for its subset (for scale: the goal's
+// reference is the library's full-mesh skin_positions above).
+void BM_FullLbsPacked(benchmark::State& state, const char* name) {
   Fixture& f = fixture(name);
   if (!f.problem.empty()) return state.SkipWithError(f.problem.c_str());
-  CharacterRefit& refit = binding == Binding::kEveryContact ? *f.closed_all
-                          : binding == Binding::kSix        ? *f.closed_six
-                          : mode == RefitMode::kClosed ? *f.closed
-                          : mode == RefitMode::kCeres  ? *f.ceres
-                                                       : *f.rigid;
+  std::vector<glm::vec3> out(f.character.vertex_count());
+  uint32_t k = 0;
+  for (auto _ : state) {
+    skin_packed(f.all, f.frames[k], out);
+    k = (k + 1) % kFrames;
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+void BM_Update(benchmark::State& state, const char* name, Kind kind) {
+  Fixture& f = fixture(name);
+  if (!f.problem.empty()) return state.SkipWithError(f.problem.c_str());
+  CharacterRefit& refit = *f.variants.at(kind).refit;
   uint32_t k = 0;
   for (auto _ : state) {
     if (!refit.update(f.frames[k]).ok()) return state.SkipWithError("update failed");
@@ -129,13 +153,16 @@ void BM_Update(benchmark::State& state, const char* name, RefitMode mode, Bindin
   }
 }
 
-#define SPHERIG_CHARACTER(name)                                                                 \
-  BENCHMARK_CAPTURE(BM_FullLbs, name, #name)->Unit(benchmark::kMicrosecond);                    \
-  BENCHMARK_CAPTURE(BM_Update, name##_closed, #name, RefitMode::kClosed)->Unit(benchmark::kMicrosecond); \
-  BENCHMARK_CAPTURE(BM_Update, name##_closed_all_contacts, #name, RefitMode::kClosed, Binding::kEveryContact)->Unit(benchmark::kMicrosecond); \
-  BENCHMARK_CAPTURE(BM_Update, name##_closed_6_points, #name, RefitMode::kClosed, Binding::kSix)->Unit(benchmark::kMicrosecond); \
-  BENCHMARK_CAPTURE(BM_Update, name##_ceres, #name, RefitMode::kCeres)->Unit(benchmark::kMicrosecond);   \
-  BENCHMARK_CAPTURE(BM_Update, name##_rigid, #name, RefitMode::kRigid)->Unit(benchmark::kMicrosecond);
+#define SPHERIG_CHARACTER(name)                                                                                    \
+  BENCHMARK_CAPTURE(BM_FullLbs, name, #name)->Unit(benchmark::kMicrosecond);                                       \
+  BENCHMARK_CAPTURE(BM_FullLbsPacked, name, #name)->Unit(benchmark::kMicrosecond);                                 \
+  BENCHMARK_CAPTURE(BM_Update, name##_closed, #name, Kind::kClosed)->Unit(benchmark::kMicrosecond);                \
+  BENCHMARK_CAPTURE(BM_Update, name##_closed_all_contacts, #name, Kind::kEveryContact)->Unit(benchmark::kMicrosecond); \
+  BENCHMARK_CAPTURE(BM_Update, name##_closed_4_points, #name, Kind::kFourPoints)->Unit(benchmark::kMicrosecond);   \
+  BENCHMARK_CAPTURE(BM_Update, name##_ceres, #name, Kind::kCeres)->Unit(benchmark::kMicrosecond);                  \
+  BENCHMARK_CAPTURE(BM_Update, name##_rigid, #name, Kind::kRigid)->Unit(benchmark::kMicrosecond);                  \
+  BENCHMARK_CAPTURE(BM_Update, name##_closed_unbudgeted, #name, Kind::kClosedUnbudgeted)->Unit(benchmark::kMicrosecond); \
+  BENCHMARK_CAPTURE(BM_Update, name##_ceres_unbudgeted, #name, Kind::kCeresUnbudgeted)->Unit(benchmark::kMicrosecond);
 
 SPHERIG_CHARACTER(humanoid)
 SPHERIG_CHARACTER(CesiumMan)
@@ -145,30 +172,51 @@ SPHERIG_CHARACTER(BrainStem)
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
-    for (const Run& run : runs)
-      if (!run.error_occurred) times_[run.benchmark_name()] = run.GetAdjustedCPUTime();  // CPU time: the machine is shared
+    for (const Run& run : runs) {
+      if (run.error_occurred || run.run_type != Run::RT_Iteration) continue;
+      // CPU time (the machine is shared), fastest repetition (the least disturbed one).
+      auto [it, fresh] = times_.try_emplace(run.benchmark_name(), run.GetAdjustedCPUTime());
+      if (!fresh) it->second = std::min(it->second, run.GetAdjustedCPUTime());
+    }
     ConsoleReporter::ReportRuns(runs);
   }
   void Finalize() override {
     ConsoleReporter::Finalize();
-    std::printf("\nper frame, CPU microseconds; ratios measured in this run (single thread)\n");
+    std::printf("\nper frame, CPU microseconds (fastest repetition); ratios measured in this run (single thread)\n");
     for (const auto& [name, path] : files()) {
-      const double lbs = times_["BM_FullLbs/" + name], closed = times_["BM_Update/" + name + "_closed"],
-                   ceres = times_["BM_Update/" + name + "_ceres"], rigid = times_["BM_Update/" + name + "_rigid"],
-                   all = times_["BM_Update/" + name + "_closed_all_contacts"],
-                   six = times_["BM_Update/" + name + "_closed_6_points"];
+      auto t = [&](const std::string& bench) {
+        auto it = times_.find(bench);
+        return it == times_.end() ? 0.0 : it->second;
+      };
+      const double lbs = t("BM_FullLbs/" + name), packed = t("BM_FullLbsPacked/" + name),
+                   closed = t("BM_Update/" + name + "_closed"), ceres = t("BM_Update/" + name + "_ceres"),
+                   rigid = t("BM_Update/" + name + "_rigid"), all = t("BM_Update/" + name + "_closed_all_contacts"),
+                   four = t("BM_Update/" + name + "_closed_4_points"),
+                   free_closed = t("BM_Update/" + name + "_closed_unbudgeted"),
+                   free_ceres = t("BM_Update/" + name + "_ceres_unbudgeted");
       if (lbs <= 0 || closed <= 0) continue;
       const Fixture& f = fixture(name);
-      std::printf("%s: %u vertices, %u spheres, %u bound vertices (%.1f %%), %u defining points\n", name.c_str(),
-                  f.character.vertex_count(), f.spheres, f.bound_vertices,
-                  100.0 * f.bound_vertices / f.character.vertex_count(), f.points);
-      std::printf("  binding of every contact (session 1): %u bound vertices (%.1f %%), %u points: closed %.1f = %.3f of full LBS\n",
-                  f.all_vertices, 100.0 * f.all_vertices / f.character.vertex_count(), f.all_points, all, all / lbs);
-      std::printf("  6 points per level sphere (default until session 3): %u bound vertices (%.1f %%), %u points: closed %.1f = %.3f of full LBS\n",
-                  f.six_vertices, 100.0 * f.six_vertices / f.character.vertex_count(), f.six_points, six, six / lbs);
-      std::printf("  full LBS %.1f, closed %.1f, ceres %.1f, rigid %.2f\n", lbs, closed, ceres, rigid);
-      std::printf("  closed / full LBS = %.3f (goal <= 0.1)   ceres / full LBS = %.2f (goal <= 5)   rigid / closed = %.3f\n",
-                  closed / lbs, ceres / lbs, rigid / closed);
+      const double n = f.character.vertex_count();
+      auto describe = [&](Kind kind) {
+        const Variant& v = f.variants.at(kind);
+        char text[160];
+        std::snprintf(text, sizeof text, "%u spheres, %u bound vertices (%.1f %%), %u points", v.spheres, v.vertices,
+                      100.0 * v.vertices / n, v.points);
+        return std::string(text);
+      };
+      std::printf("%s: %u vertices; budget %u: %s\n", name.c_str(), f.character.vertex_count(), f.budget,
+                  describe(Kind::kClosed).c_str());
+      std::printf("  full LBS %.2f (packed kernel %.2f = %.3f of it), closed %.2f, ceres %.1f, rigid %.2f\n", lbs, packed,
+                  packed / lbs, closed, ceres, rigid);
+      std::printf("  closed / full LBS = %.3f (goal <= 0.1)   ceres / full LBS = %.2f (goal <= 5)   rigid / closed = %.3f"
+                  "   closed / packed full LBS = %.3f\n",
+                  closed / lbs, ceres / lbs, rigid / closed, closed / packed);
+      std::printf("  4 points per level sphere (default until session 4): %s: closed %.2f = %.3f of full LBS\n",
+                  describe(Kind::kFourPoints).c_str(), four, four / lbs);
+      std::printf("  every contact (session 1): %s: closed %.1f = %.3f of full LBS\n", describe(Kind::kEveryContact).c_str(),
+                  all, all / lbs);
+      std::printf("  no budget (library default): %s: closed %.2f = %.3f, ceres %.1f = %.2f of full LBS\n",
+                  describe(Kind::kClosedUnbudgeted).c_str(), free_closed, free_closed / lbs, free_ceres, free_ceres / lbs);
     }
   }
 

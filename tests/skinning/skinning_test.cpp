@@ -2,6 +2,7 @@
 #include "spherig/skinning.h"
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <vector>
 
@@ -116,6 +117,69 @@ TEST(LinearBlendSkinning, SubsetEqualsFullOnTheSubset) {
     skin_positions(c, pose.skinning, ids, out);
     for (uint32_t i = 0; i < size; ++i) ASSERT_EQ(out[i], full[ids[i]]) << "vertex " << ids[i];
   }
+}
+
+TEST(LinearBlendSkinning, PackedSubsetHasTheBitsOfTheUnpackedSkin) {
+  // CesiumMan has vertices with 1, 2, 3 and 4 influences (every group of the pack); the
+  // two-joint rig stands in without the shared data.
+  Character c;
+  const fs::path cesium = fs::path(SPHERIG_SHARED_DATA_DIR) / "CesiumMan/CesiumMan.glb";
+  if (fs::exists(cesium)) {
+    auto r = load_character(cesium.string());
+    ASSERT_TRUE(r.ok()) << r.error().message;
+    c = std::move(r.value());
+  } else {
+    c = load_rig();
+  }
+  Pose pose = make_pose(c);
+  sample_pose(c, &c.clips[0], c.clips[0].start + 0.61f * c.clips[0].duration, TimeWrap::kClamp, pose);
+  std::vector<glm::vec3> full(c.vertex_count());
+  skin_positions(c, pose.skinning, full);
+  Random random(5);
+  for (uint32_t size : {0u, 1u, 7u, 100u, 1000u, c.vertex_count()}) {
+    std::vector<uint32_t> ids(size);
+    for (uint32_t& id : ids) id = random.below(c.vertex_count());  // any order, repeats allowed
+    const PackedSkin pack = pack_skin(c, ids);
+    ASSERT_EQ(pack.size(), size);
+    std::vector<glm::vec3> out(size, glm::vec3(NAN));
+    skin_packed(pack, pose.skinning, out);
+    for (uint32_t i = 0; i < size; ++i)
+      ASSERT_EQ(0, std::memcmp(&out[i], &full[ids[i]], sizeof(glm::vec3))) << "vertex " << ids[i];
+    // The points' own influences (skin_points' input, as a SphereRig keeps them) pack the same.
+    std::vector<glm::vec3> bind(size);
+    std::vector<uint16_t> joints(size * c.influences_per_vertex);
+    std::vector<float> weights(joints.size());
+    for (uint32_t i = 0; i < size; ++i) {
+      bind[i] = c.bind_mesh.positions[ids[i]];
+      for (uint32_t k = 0; k < c.influences_per_vertex; ++k) {
+        joints[i * c.influences_per_vertex + k] = c.joints[ids[i] * c.influences_per_vertex + k];
+        weights[i * c.influences_per_vertex + k] = c.weights[ids[i] * c.influences_per_vertex + k];
+      }
+    }
+    std::vector<glm::vec3> points(size), packed_points(size);
+    skin_points(bind, c.influences_per_vertex, joints, weights, pose.skinning, points);
+    skin_packed(pack_skin(bind, c.influences_per_vertex, joints, weights), pose.skinning, packed_points);
+    ASSERT_EQ(0, std::memcmp(points.data(), packed_points.data(), size * sizeof(glm::vec3)));
+  }
+}
+
+TEST(LinearBlendSkinning, PackGroupsVerticesByTheInfluencesTheyUse) {
+  Character c = load_rig();
+  ASSERT_EQ(c.influences_per_vertex, 4u);
+  // Vertex 1: two influences; vertex 2: a zero weight before a non-zero one (skin_point stops at
+  // the first weight <= 0, so it uses one).
+  c.weights[1 * 4] = 0.75f, c.weights[1 * 4 + 1] = 0.25f;
+  c.weights[2 * 4] = 1.0f, c.weights[2 * 4 + 1] = 0.0f, c.weights[2 * 4 + 2] = 0.5f;
+  const std::vector<uint32_t> ids = {1, 2, 1};
+  const PackedSkin pack = pack_skin(c, ids);
+  ASSERT_EQ(pack.group_first.size(), 5u);
+  EXPECT_EQ(pack.group_first[1] - pack.group_first[0], 1u);  // vertex 2
+  EXPECT_EQ(pack.group_first[2] - pack.group_first[1], 2u);  // vertex 1, twice
+  EXPECT_EQ(pack.group_first[4], 3u);
+  EXPECT_EQ(pack.target[0], 1u);
+  EXPECT_EQ(pack.target[1], 0u);
+  EXPECT_EQ(pack.target[2], 2u);
+  EXPECT_EQ(pack.joints.size(), 5u);
 }
 
 }  // namespace

@@ -20,6 +20,7 @@
 #include "spherig/character_fit.h"
 #include "spherig/pose_sampler.h"
 #include "spherig/result.h"
+#include "spherig/skinning.h"
 #include "spherig/sphere.h"
 #include "spherig/sphere_binding.h"
 #include "spherig/sphere_refit.h"
@@ -82,6 +83,7 @@ class CharacterRefit {
   std::unique_ptr<RefitBuffers> buffers_;
   std::unique_ptr<SphereRefiner> refiner_;
   Pose pose_;
+  PackedSkin skin_;                     // the bound vertices' influences, packed
   std::vector<glm::vec3> skinned_;      // per bound vertex
   std::vector<glm::mat4> transforms_;   // rigid: per sphere
   std::vector<Sphere> closed_, spheres_, previous_;
