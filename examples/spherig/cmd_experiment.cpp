@@ -206,7 +206,7 @@ int run_experiment(const ExperimentCommand& cmd) {
     std::vector<Row> rows;
     for (int m = 0; m < 3; ++m) rows.push_back({"paper only", kMethods[m], true, 0});
     for (int m = 0; m < 3; ++m)
-      rows.push_back({"spherig default (budget 128)", kMethods[m], false, kDefaultMaxSpheres});
+      rows.push_back({"spherig default (budget 128)", kMethods[m], false, kDefaultBudget});
     for (uint32_t b : {32u, 64u}) rows.push_back({"budget " + std::to_string(b), FitMethod::kM2, false, b});
     rows.push_back({"no budget", FitMethod::kM2, false, 0});
     for (const Row& row : rows) {

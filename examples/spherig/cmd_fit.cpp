@@ -87,7 +87,7 @@ int run_fit(const FitCommand& cmd) {
   SphereFile core = sphere_file_from_fit(character, fit, cmd.file);
   core.binding_file = relative_to(binding_path, cmd.output);
   nlohmann::json doc = nlohmann::json::parse(sphere_file_json(core));
-  doc["parameters"] = fit_parameters_json(cmd.fit, options.value());
+  doc["parameters"] = fit_parameters_json(cmd.fit, options.value(), fit.body.max_spheres);
 
   std::vector<uint32_t> region_triangles(fit.regions.regions.size(), 0);
   for (uint32_t r : fit.triangle_region) ++region_triangles[r];
@@ -141,9 +141,10 @@ int run_fit(const FitCommand& cmd) {
                                  {"low", spec.axis.low}, {"high", spec.axis.high}}}});
   }
   doc["regions"] = regions;
-  std::printf("  spheres: %zu (%u from levels, %u of them trimmed, %u dropped; %u gap spheres; %u removed for the budget, %u refill rounds, %u radii tightened)\n",
+  std::printf("  spheres: %zu (%u from levels, %u of them trimmed, %u dropped; %u gap spheres; %u removed for the budget, %u refill rounds, %u polished, %u radii tightened; budget %u)\n",
               set.spheres.size(), fit.body.level_spheres, fit.body.trimmed, fit.body.dropped, fit.body.gap_spheres,
-              fit.body.removed_for_budget, fit.body.refill_rounds, fit.body.tightened);
+              fit.body.removed_for_budget, fit.body.refill_rounds, fit.body.polished, fit.body.tightened,
+              fit.body.max_spheres);
   std::printf("  fit %.3f s (CPU %.3f s)\n", fit_clock.wall(), fit_clock.cpu());
 
   nlohmann::json metrics;

@@ -38,8 +38,8 @@ void add_fit_arguments(CLI::App& cmd, FitArguments& a) {
       ->capture_default_str();
   cmd.add_option("--pd", a.pd, "penetration depth between kept levels, in [0, 1)")->capture_default_str();
   cmd.add_option("--max-spheres", a.max_spheres,
-                 "budget: N overall (0 = none), region=M per region, or both (N,torso=8)")
-      ->capture_default_str();
+                 "budget: N overall (0 = none), region=M per region, or both (N,torso=8); default " +
+                     std::to_string(kDefaultMaxSpheres) + " overall, or one per region if there are more");
   cmd.add_flag("!--no-gap-fill", a.gap_fill, "keep only the paper's level spheres");
   cmd.add_option("--coverage-target", a.coverage_target, "share of the surface the gap pass covers")
       ->capture_default_str();
@@ -79,7 +79,7 @@ Result<CharacterFitOptions> parse_fit_arguments(const FitArguments& a) {
   else return Error{"--method must be m1, m2 or m1a, got '" + a.method + "'"};
   if (!(a.pd >= 0.0 && a.pd < 1.0)) return Error{"--pd must be in [0, 1), got " + std::to_string(a.pd)};
   o.body.pd = float(a.pd);
-  o.body.max_spheres = kDefaultMaxSpheres;
+  o.body.max_spheres = kDefaultBudget;
   for (const std::string& part : split(a.max_spheres, ',')) {
     const auto eq = part.find('=');
     uint32_t n = 0;
@@ -98,7 +98,7 @@ Result<CharacterFitOptions> parse_fit_arguments(const FitArguments& a) {
   return o;
 }
 
-nlohmann::json fit_parameters_json(const FitArguments& a, const CharacterFitOptions& o) {
+nlohmann::json fit_parameters_json(const FitArguments& a, const CharacterFitOptions& o, uint32_t budget) {
   nlohmann::json budgets = nlohmann::json::object();
   for (const auto& [name, n] : o.region_budgets) budgets[name] = n;
   return {{"rays", o.body.rays},
@@ -110,7 +110,7 @@ nlohmann::json fit_parameters_json(const FitArguments& a, const CharacterFitOpti
           {"coverage_target", o.body.coverage_target},
           {"coverage_epsilon", o.body.coverage_epsilon},
           {"max_overhang", o.body.max_overhang},
-          {"max_spheres", o.body.max_spheres},
+          {"max_spheres", budget},
           {"region_budgets", budgets}};
 }
 

@@ -12,16 +12,13 @@
 
 namespace spherig::cli {
 
-// The total sphere budget when --max-spheres names none (the fit goals are set at it).
-inline constexpr uint32_t kDefaultMaxSpheres = 128;
-
 struct FitArguments {
   uint32_t rays = 80;
   std::string delta = "auto";          // "auto" or a step in model units
   std::string per_level = "torso=2,limbs=1";
   std::string method = "m2";           // m1 | m2 | m1a
   double pd = 0.3;
-  std::string max_spheres = "128";     // "N" (0 = none), "N,region=M,...", "region=M,..." (total 128)
+  std::string max_spheres;             // "N" (0 = none), "N,region=M,...", "region=M,..."; no N: kDefaultBudget
   bool gap_fill = true;
   double coverage_target = 0.997;
   double max_overhang = 0.01;          // fraction of D; 0 = no trimming
@@ -34,7 +31,8 @@ void add_fit_arguments(CLI::App& cmd, FitArguments& args);
 // Parses and validates; the error names the option and the bad value.
 Result<CharacterFitOptions> parse_fit_arguments(const FitArguments& args);
 
-// The parameters as they go into the spheres JSON.
-nlohmann::json fit_parameters_json(const FitArguments& args, const CharacterFitOptions& options);
+// The parameters as they go into the spheres JSON; `budget` is the total budget the fit
+// applied (BodyFit::max_spheres: the default resolved).
+nlohmann::json fit_parameters_json(const FitArguments& args, const CharacterFitOptions& options, uint32_t budget);
 
 }  // namespace spherig::cli

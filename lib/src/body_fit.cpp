@@ -136,12 +136,17 @@ void sort_spheres(std::span<const RegionFitSpec> regions, SphereSet& set) {
 
 }  // namespace
 
+uint32_t total_budget(const BodyFitOptions& options, size_t regions) {
+  if (options.max_spheres != kDefaultBudget) return options.max_spheres;
+  return uint32_t(std::max<size_t>(kDefaultMaxSpheres, regions));
+}
+
 Status validate_body_fit(std::span<const RegionFitSpec> regions, const BodyFitOptions& options) {
   for (const RegionFitSpec& r : regions)
     if (Status s = validate_fit_parameters(options.rays, r.per_level, options.pd); !s) return s;
   if (!std::isfinite(options.delta) || options.delta < 0.0f)
     return Error{"delta must be > 0 (or auto), got " + std::to_string(options.delta)};
-  if (options.max_spheres > 0 && options.max_spheres < regions.size())
+  if (options.max_spheres != kDefaultBudget && options.max_spheres > 0 && options.max_spheres < regions.size())
     return Error{"max-spheres " + std::to_string(options.max_spheres) + " is below the number of regions (" +
                  std::to_string(regions.size()) + "): every region needs at least one sphere"};
   if (!(options.max_overhang >= 0.0f) || !std::isfinite(options.max_overhang))
@@ -174,6 +179,8 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
   BodyFit fit;
   SphereSet spares;  // spheres of the levels that PD selection passed over: gap candidates
   fit.diagonal = bounding_box_diagonal(mesh);
+  fit.max_spheres = total_budget(options, regions.size());
+  const uint32_t budget = fit.max_spheres;
   fit.regions.resize(regions.size());
   for (size_t i = 0; i < regions.size(); ++i) {
     fit.regions[i].label = regions[i].label;
@@ -202,14 +209,14 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
   }
   report(0.3);
   fit.level_spheres = uint32_t(fit.set.spheres.size());
-  fit.removed_for_budget = enforce_budget(samples.value(), epsilon, options.max_spheres, region_budget, fit.set);
+  fit.removed_for_budget = enforce_budget(samples.value(), epsilon, budget, region_budget, fit.set);
   fit.sample_coverage_levels = sample_coverage(samples.value().points, fit.set.spheres, epsilon);
   fit.sample_coverage_final = fit.sample_coverage_levels;
   if (options.gap_fill) {
     GapFillOptions gap;
     gap.epsilon = epsilon;
     gap.coverage_target = options.coverage_target;
-    gap.max_spheres = options.max_spheres;
+    gap.max_spheres = budget;
     gap.region_budget = region_budget;
     for (float h : options.gap_inflation) gap.inflation.push_back(h * fit.diagonal);
     gap.shifts = options.gap_shifts;
@@ -221,6 +228,7 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
       area += 0.5 * glm::length(glm::cross(b - a, c - a));
       volume += glm::dot(a, glm::cross(b, c)) / 6.0;
     }
+    const double body_volume = volume;
     if (volume > 0.0) gap.outside_price = float(double(options.outside_weight) * area / volume);
     auto stats = close_gaps(caster.value(), query.value(), samples.value(), gap, spares, fit.set);
     if (!stats) return stats.error();
@@ -232,7 +240,7 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
     // cover again with fresh candidates; keep the result only if it covers more.
     constexpr double kDropShare[] = {0.1, 0.2, 0.05, 0.3, 0.15, 0.25};
     uint32_t failures = 0;
-    for (uint32_t round = 0; round < options.refill_rounds && options.max_spheres > 0 && failures < 3 &&
+    for (uint32_t round = 0; round < options.refill_rounds && budget > 0 && failures < 3 &&
                              fit.sample_coverage_final < options.coverage_target;
          ++round) {
       SphereSet trial = fit.set;
@@ -251,6 +259,22 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
       fit.set = std::move(trial);
       fit.sample_coverage_final = refill.value().coverage_after;
       ++fit.refill_rounds;
+    }
+    // The greedy cover and the refill rounds only choose among candidates; within the budget,
+    // moving and resizing the chosen spheres covers more for less outside volume. Counted
+    // within 85 % of epsilon for the margin tighten_radii keeps (below).
+    if (budget > 0 && options.polish_weight > 0.0f && body_volume > 0.0 &&
+        fit.sample_coverage_final < options.coverage_target) {
+      PolishOptions po;
+      po.epsilon = 0.85f * epsilon;
+      po.max_overhang = options.max_overhang * fit.diagonal;
+      po.outside_price =
+          float(double(options.polish_weight) * double(samples.value().points.size()) / body_volume);
+      po.first_step = epsilon;
+      auto polished = polish_spheres(query.value(), samples.value(), po, fit.set);
+      if (!polished) return polished.error();
+      fit.polished = polished.value().moved;
+      fit.sample_coverage_final = sample_coverage(samples.value().points, fit.set.spheres, epsilon);
     }
   }
   // Sole-covered samples kept within 85 % of epsilon: the margin holds the surface between

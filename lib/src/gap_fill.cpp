@@ -13,6 +13,7 @@
 #include <glm/geometric.hpp>
 
 #include "spherig/mesh_query.h"
+#include "spherig/random.h"
 #include "spherig/ray_caster.h"
 
 namespace spherig {
@@ -391,6 +392,164 @@ uint32_t tighten_radii(const TriangleMesh& mesh, const CoverageSamples& samples,
     ++shrunk;
   }
   return shrunk;
+}
+
+
+Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples& samples,
+                                   const PolishOptions& options, SphereSet& set) {
+  const TriangleMesh& mesh = query.mesh();
+  for (const SurfaceSample& s : samples.samples)
+    if (s.triangle >= mesh.triangles.size())
+      return Error{"polish: sample on triangle " + std::to_string(s.triangle) + " of a mesh with " +
+                   std::to_string(mesh.triangles.size())};
+  const size_t n = samples.points.size();
+  PolishStats stats;
+  if (n == 0 || set.spheres.empty()) return stats;
+  const float eps = options.epsilon, h = std::max(options.max_overhang, 1e-6f);
+  const SampleGrid grid(samples.points, 4.0f * std::max(eps, 1e-6f));
+
+  // The outside shell: sample + uniform offset in a ball of radius h, weighted by
+  // ball volume / samples within h of it (count >= 1: its own sample).
+  std::vector<glm::vec3> shell;
+  std::vector<float> weight;
+  {
+    Random rng(options.seed);
+    const double ball = 4.0 / 3.0 * 3.14159265358979323846 * double(h) * h * h;
+    for (size_t i = 0; i < n; ++i) {
+      glm::vec3 u;
+      do u = glm::vec3(float(rng.uniform()), float(rng.uniform()), float(rng.uniform())) * 2.0f - 1.0f;
+      while (glm::dot(u, u) > 1.0f);
+      const glm::vec3 q = samples.points[i] + h * u;
+      uint32_t count = 0, nearest = uint32_t(i);
+      float best = glm::distance(q, samples.points[i]);
+      grid.visit(q, h, [&](uint32_t j) {
+        const float d = glm::distance(q, samples.points[j]);
+        if (d <= h) ++count;
+        if (d < best || (d == best && j < nearest)) { best = d; nearest = j; }
+      });
+      if (glm::dot(q - samples.points[nearest], samples.normals[nearest]) <= 0.0f) continue;
+      shell.push_back(q);
+      weight.push_back(float(ball / double(std::max<uint32_t>(count, 1))));
+    }
+  }
+  const SampleGrid shell_grid(shell, 4.0f * std::max(eps, 1e-6f));
+
+  std::vector<uint32_t> cover(n, 0), inside(shell.size(), 0);
+  for (const FittedSphere& fs : set.spheres) {
+    grid.visit(fs.sphere.center, fs.sphere.radius + eps, [&](uint32_t i) {
+      if (gap_of(samples.points[i], fs.sphere) <= eps) ++cover[i];
+    });
+    shell_grid.visit(fs.sphere.center, fs.sphere.radius, [&](uint32_t q) {
+      if (gap_of(shell[q], fs.sphere) < 0.0f) ++inside[q];
+    });
+  }
+  auto totals = [&] {
+    double volume = 0.0;
+    for (size_t q = 0; q < shell.size(); ++q) volume += inside[q] > 0 ? weight[q] : 0.0f;
+    return std::pair(double(std::count_if(cover.begin(), cover.end(), [](uint32_t c) { return c > 0; })) / double(n),
+                     volume);
+  };
+  std::tie(stats.coverage_before, stats.outside_before) = totals();
+
+  std::vector<glm::vec3> defining;
+  std::vector<char> was_moved(set.spheres.size(), 0);
+  for (size_t k = 0; k < set.spheres.size(); ++k) {
+    Sphere& s = set.spheres[k].sphere;
+    if (!query.inside(s.center)) continue;
+    defining.clear();
+    for (const SurfaceSample& c : set.contacts_of(k)) {
+      const glm::uvec3 t = mesh.triangles[c.triangle];
+      defining.push_back((1.0f - c.barycentric.x - c.barycentric.y) * mesh.positions[t.x] +
+                         c.barycentric.x * mesh.positions[t.y] + c.barycentric.y * mesh.positions[t.z]);
+    }
+    float depth = query.distance(s.center);
+    const float limit = std::max(options.max_overhang, s.radius - depth);
+    // Score of replacing s by t: samples only this sphere covers minus the price of the shell
+    // volume only it holds.
+    auto change = [&](const Sphere& t) {
+      const float reach = std::max(s.radius, t.radius + glm::distance(s.center, t.center));
+      int64_t covered = 0;
+      grid.visit(s.center, reach + eps, [&](uint32_t i) {
+        const int was = gap_of(samples.points[i], s) <= eps, now = gap_of(samples.points[i], t) <= eps;
+        if (cover[i] == uint32_t(was)) covered += now - was;
+      });
+      double volume = 0.0;
+      shell_grid.visit(s.center, reach, [&](uint32_t q) {
+        const int was = gap_of(shell[q], s) < 0.0f, now = gap_of(shell[q], t) < 0.0f;
+        if (inside[q] == uint32_t(was)) volume += double(now - was) * weight[q];
+      });
+      return double(covered) - double(options.outside_price) * volume;
+    };
+    auto allowed = [&](const Sphere& t, float& t_depth) {
+      if (glm::distance(t.center, s.center) >= depth) return false;
+      size_t held = 0;
+      for (const glm::vec3& p : defining) held += glm::distance(t.center, p) <= t.radius ? 1 : 0;
+      if (held == 0 && !defining.empty()) return false;
+      t_depth = query.distance(t.center);
+      return t.radius - t_depth <= limit;
+    };
+    bool moved = false;
+    float step = options.first_step;
+    for (uint32_t level = 0; level < options.steps; ++level, step *= 0.5f) {
+      for (uint32_t m = 0; m < options.moves_per_step; ++m) {
+        Sphere best = s;
+        double best_gain = 0.0;
+        float best_depth = depth;
+        // Centre steps with the radius held, grown or shrunk by the step (the far or near
+        // side held), and radius steps alone.
+        for (int move = 0; move < 20; ++move) {
+          const int axis = move / 6, grow = move % 6 / 2 - 1;
+          const float sign = move % 2 ? -1.0f : 1.0f;
+          Sphere t = s;
+          if (axis < 3) {
+            t.center[axis] += sign * step;
+            t.radius += float(grow) * step;
+          } else {
+            t.radius += sign * step;
+          }
+          if (!(t.radius > 0.0f)) continue;
+          float t_depth = 0.0f;
+          if (!allowed(t, t_depth)) continue;
+          const double gain = change(t);
+          if (gain > best_gain) { best = t; best_gain = gain; best_depth = t_depth; }
+        }
+        if (!(best_gain > 0.0)) break;
+        // Take the move: update the counts.
+        const float reach = std::max(s.radius, best.radius + glm::distance(s.center, best.center));
+        grid.visit(s.center, reach + eps, [&](uint32_t i) {
+          cover[i] += uint32_t(gap_of(samples.points[i], best) <= eps);
+          cover[i] -= uint32_t(gap_of(samples.points[i], s) <= eps);
+        });
+        shell_grid.visit(s.center, reach, [&](uint32_t q) {
+          inside[q] += uint32_t(gap_of(shell[q], best) < 0.0f);
+          inside[q] -= uint32_t(gap_of(shell[q], s) < 0.0f);
+        });
+        s = best;
+        depth = best_depth;
+        moved = true;
+      }
+    }
+    stats.moved += moved ? 1 : 0;
+    was_moved[k] = moved ? 1 : 0;
+  }
+  // Defining points a moved sphere left outside leave its definition (as trimming does; a
+  // move kept at least one inside).
+  SphereSet kept;
+  kept.spheres = set.spheres;
+  for (size_t k = 0; k < set.spheres.size(); ++k) {
+    FittedSphere& fs = kept.spheres[k];
+    fs.first_contact = uint32_t(kept.contacts.size());
+    for (const SurfaceSample& c : set.contacts_of(k)) {
+      const glm::uvec3 t = mesh.triangles[c.triangle];
+      const glm::vec3 p = (1.0f - c.barycentric.x - c.barycentric.y) * mesh.positions[t.x] +
+                          c.barycentric.x * mesh.positions[t.y] + c.barycentric.y * mesh.positions[t.z];
+      if (!was_moved[k] || glm::distance(fs.sphere.center, p) <= fs.sphere.radius) kept.contacts.push_back(c);
+    }
+    fs.contact_count = uint32_t(kept.contacts.size()) - fs.first_contact;
+  }
+  set = std::move(kept);
+  std::tie(stats.coverage_after, stats.outside_after) = totals();
+  return stats;
 }
 
 }  // namespace spherig

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <numbers>
 #include <numeric>
 
 #include "lib/test_shapes.h"
@@ -156,6 +157,7 @@ TEST(BodyFit, InflatedGapCandidatesCoverABoxWithFewerSpheres) {
   const TriangleMesh m = test::box({-0.5f, -0.1f, -0.1f}, {0.5f, 0.1f, 0.1f});
   const std::vector<uint32_t> labels(m.triangles.size(), 0);
   BodyFitOptions o;
+  o.max_spheres = 0;  // no budget: the counts compare what each needs
   o.gap_inflation = {0.0f};
   const BodyFit tight = fit(m, labels, one_region(m), o);
   o.gap_inflation = {0.0f, 0.005f, 0.01f};
@@ -217,10 +219,104 @@ TEST(BodyFit, TightenedRadiiKeepCoverageAndDefiningPointsAndOnlyShrink) {
   EXPECT_EQ(smaller, shrunk);
 }
 
+// The shell estimate of the outside volume against the closed form: a ball of radius 1.05 in
+// the cube [-1, 1]^3 puts six caps of height 0.05 outside.
+TEST(PolishSpheres, OutsideShellEstimatesCapVolume) {
+  const TriangleMesh m = test::box({-1, -1, -1}, {1, 1, 1});
+  const std::vector<uint32_t> labels(m.triangles.size(), 0);
+  auto samples = coverage_samples(m, labels, 50000, 5);
+  ASSERT_TRUE(samples.ok());
+  auto query = MeshQuery::build(m);
+  ASSERT_TRUE(query.ok());
+  SphereSet set;
+  set.spheres.push_back({});
+  set.spheres[0].sphere = {glm::vec3(0.0f), 1.05f};
+  PolishOptions po;
+  po.epsilon = 0.01f;
+  po.max_overhang = 0.1f;
+  po.steps = 0;
+  auto r = polish_spheres(query.value(), samples.value(), po, set);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  const double h = 0.05, caps = 6.0 * std::numbers::pi * h * h * (3.0 * 1.05 - h) / 3.0;
+  EXPECT_NEAR(r.value().outside_before, caps, 0.1 * caps);
+  EXPECT_EQ(r.value().outside_after, r.value().outside_before);
+  EXPECT_EQ(r.value().moved, 0u);
+}
+
+// A ball at the centre of a round body grows to the body itself (the best single sphere), no
+// further than the overhang bound allows, and stays put.
+TEST(PolishSpheres, OneBallInASphereBecomesTheSphere) {
+  const TriangleMesh m = test::icosphere(4);
+  const std::vector<uint32_t> labels(m.triangles.size(), 0);
+  auto samples = coverage_samples(m, labels, 20000, 5);
+  ASSERT_TRUE(samples.ok());
+  auto query = MeshQuery::build(m);
+  ASSERT_TRUE(query.ok());
+  SphereSet set;
+  set.spheres.push_back({});
+  set.spheres[0].sphere = {glm::vec3(0.0f), 0.9f};  // covers nothing yet
+  PolishOptions po;
+  po.epsilon = 0.01f;
+  po.max_overhang = 0.02f;
+  po.outside_price = 0.1f * 20000.0f / 4.19f;  // weight 0.1
+  po.first_step = 0.1f;
+  po.steps = 7;
+  po.moves_per_step = 20;
+  auto r = polish_spheres(query.value(), samples.value(), po, set);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_EQ(r.value().moved, 1u);
+  EXPECT_GE(r.value().coverage_after, 0.99);
+  EXPECT_LT(glm::length(set.spheres[0].sphere.center), 0.01f);
+  // The overhang bound held: no further out than max_overhang beyond the (inscribed) surface.
+  EXPECT_LE(set.spheres[0].sphere.radius, query.value().distance(set.spheres[0].sphere.center) + 0.02f);
+}
+
+// On a budgeted box fit: polishing keeps defining points inside (at least one per sphere),
+// moves only within the overhang bound, and raises coverage minus priced outside volume by its
+// own estimate.
+TEST(PolishSpheres, KeepsDefiningPointsAndRaisesTheScore) {
+  const TriangleMesh m = test::box({-0.5f, -0.1f, -0.1f}, {0.5f, 0.1f, 0.1f});
+  const std::vector<uint32_t> labels(m.triangles.size(), 0);
+  BodyFitOptions o;
+  o.max_spheres = 10;
+  o.polish_weight = 0.0f;
+  o.tighten = false;
+  const BodyFit f = fit(m, labels, one_region(m), o);
+  auto samples = coverage_samples(m, labels, 20000, 5);
+  ASSERT_TRUE(samples.ok());
+  auto query = MeshQuery::build(m);
+  ASSERT_TRUE(query.ok());
+  PolishOptions po;
+  po.epsilon = o.coverage_epsilon * f.diagonal;
+  po.max_overhang = o.max_overhang * f.diagonal;
+  po.outside_price = 0.6f * 20000.0f / 0.04f;
+  po.first_step = po.epsilon;
+  SphereSet set = f.set;
+  auto r = polish_spheres(query.value(), samples.value(), po, set);
+  ASSERT_TRUE(r.ok()) << r.error().message;
+  EXPECT_GT(r.value().moved, 0u);
+  const PolishStats& st = r.value();
+  EXPECT_GT(st.coverage_after * 20000.0 - po.outside_price * st.outside_after,
+            st.coverage_before * 20000.0 - po.outside_price * st.outside_before);
+  EXPECT_EQ(sample_coverage(samples.value().points, set.spheres, po.epsilon), st.coverage_after);
+  ASSERT_EQ(set.spheres.size(), f.set.spheres.size());
+  for (size_t k = 0; k < set.spheres.size(); ++k) {
+    const Sphere& s = set.spheres[k].sphere;
+    EXPECT_GE(set.spheres[k].contact_count, std::min(1u, f.set.spheres[k].contact_count));
+    EXPECT_LE(set.spheres[k].contact_count, f.set.spheres[k].contact_count);
+    for (const SurfaceSample& c : set.contacts_of(k))
+      EXPECT_LE(glm::distance(contact_point(m, c), s.center), s.radius * 1.000001f);
+    const Sphere& before = f.set.spheres[k].sphere;
+    EXPECT_LE(s.radius - query.value().distance(s.center),
+              std::max(po.max_overhang, before.radius - query.value().distance(before.center)) + 1e-6f);
+  }
+}
+
 TEST(BodyFit, SphereBudgetIsHonouredExactly) {
   const TriangleMesh m = capsule();
   const std::vector<uint32_t> labels(m.triangles.size(), 0);
   BodyFitOptions o;
+  o.max_spheres = 0;
   const size_t free_count = fit(m, labels, one_region(m), o).set.spheres.size();
   ASSERT_GT(free_count, 4u);
   for (uint32_t budget : {1u, 3u, uint32_t(free_count - 1)}) {
@@ -231,6 +327,49 @@ TEST(BodyFit, SphereBudgetIsHonouredExactly) {
   specs[0].max_spheres = 2;
   o.max_spheres = 0;
   EXPECT_EQ(fit(m, labels, specs, o).set.spheres.size(), 2u);
+}
+
+TEST(BodyFit, DefaultBudgetIsTheConstantOrOnePerRegion) {
+  BodyFitOptions o;
+  EXPECT_EQ(o.max_spheres, kDefaultBudget);
+  EXPECT_EQ(total_budget(o, 14), kDefaultMaxSpheres);
+  EXPECT_EQ(total_budget(o, kDefaultMaxSpheres + 7), kDefaultMaxSpheres + 7);
+  o.max_spheres = 20;
+  EXPECT_EQ(total_budget(o, 14), 20u);
+  o.max_spheres = 0;
+  EXPECT_EQ(total_budget(o, 500), 0u);
+}
+
+// More regions than the default budget: the default gives one sphere each instead of failing;
+// the same number asked for explicitly is refused.
+TEST(BodyFit, DefaultBudgetGrowsToOneSpherePerRegion) {
+  const uint32_t regions = kDefaultMaxSpheres + 2;
+  TriangleMesh m;
+  std::vector<uint32_t> labels;
+  std::vector<RegionFitSpec> specs;
+  for (uint32_t r = 0; r < regions; ++r) {
+    const glm::vec3 lo(0.3f * float(r % 16), 0.3f * float(r / 16), 0.0f);
+    const TriangleMesh b = test::box(lo, lo + glm::vec3(0.2f, 0.1f, 0.1f));
+    const uint32_t base = uint32_t(m.positions.size()), first = uint32_t(m.triangles.size());
+    m.positions.insert(m.positions.end(), b.positions.begin(), b.positions.end());
+    for (const glm::uvec3& t : b.triangles) m.triangles.push_back(t + glm::uvec3(base));
+    labels.resize(m.triangles.size(), r);
+    std::vector<uint32_t> tris(b.triangles.size());
+    std::iota(tris.begin(), tris.end(), first);
+    specs.push_back({r, principal_axis(m, tris, lo), 1, 0});
+  }
+  BodyFitOptions o;
+  o.gap_samples = 20000;
+  const BodyFit f = fit(m, labels, specs, o);
+  EXPECT_EQ(f.max_spheres, regions);
+  ASSERT_EQ(f.set.spheres.size(), regions);
+  std::vector<uint32_t> per_region(regions, 0);
+  for (const FittedSphere& s : f.set.spheres) ++per_region.at(s.region);
+  EXPECT_EQ(std::count(per_region.begin(), per_region.end(), 1u), regions);
+  o.max_spheres = kDefaultMaxSpheres;
+  auto refused = fit_body(m, labels, specs, o);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().message.find("max-spheres"), std::string::npos);
 }
 
 TEST(BodyFit, RaysOnlySeeTheirRegion) {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 
@@ -125,12 +126,10 @@ TEST(CharacterFit, EverySharedCharacterFits) {
                            "BrainStem/BrainStem.glb", "SimpleSkin/SimpleSkin.gltf"}) {
     auto c = load_character((dir / file).string());
     ASSERT_TRUE(c.ok()) << c.error().message;
-    CharacterFitOptions o;
-    o.body.max_spheres = 128;
-    auto f = fit_character(c.value(), o);
+    auto f = fit_character(c.value(), CharacterFitOptions{});  // the default budget
     ASSERT_TRUE(f.ok()) << file << ": " << f.error().message;
     EXPECT_GT(f.value().body.set.spheres.size(), 0u) << file;
-    EXPECT_LE(f.value().body.set.spheres.size(), 128u) << file;
+    EXPECT_LE(f.value().body.set.spheres.size(), std::max<size_t>(kDefaultMaxSpheres, f.value().specs.size())) << file;
     if (std::string(file).find("SimpleSkin") == std::string::npos) {
       EXPECT_GE(f.value().body.sample_coverage_final, 0.5) << file;
     }

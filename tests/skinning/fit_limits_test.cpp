@@ -29,8 +29,9 @@ void expect_valid_fit(const CharacterFitOptions& options) {
   ASSERT_TRUE(fit.ok()) << fit.error().message;
   const CharacterFit& f = fit.value();
   ASSERT_FALSE(f.body.set.spheres.empty());
-  if (options.body.max_spheres) {
-    EXPECT_LE(f.body.set.spheres.size(), options.body.max_spheres);
+  EXPECT_EQ(f.body.max_spheres, total_budget(options.body, f.specs.size()));
+  if (f.body.max_spheres) {
+    EXPECT_LE(f.body.set.spheres.size(), f.body.max_spheres);
   }
   for (const FittedSphere& s : f.body.set.spheres) EXPECT_TRUE(test::valid_sphere(s.sphere));
   CharacterRefitOptions refit_options;

@@ -16,6 +16,13 @@
 
 namespace spherig {
 
+// The total sphere budget when none is asked for: the fit goals (docs/fitting.md) are set at it.
+inline constexpr uint32_t kDefaultMaxSpheres = 128;
+// BodyFitOptions::max_spheres meaning "the default budget": kDefaultMaxSpheres, or one sphere per
+// region when a character has more regions than that (an asked-for budget below the number of
+// regions is an error; the default never is).
+inline constexpr uint32_t kDefaultBudget = UINT32_MAX;
+
 // How one region is traversed.
 struct RegionFitSpec {
   uint32_t label = 0;        // region label in the per-triangle labels
@@ -33,7 +40,7 @@ struct BodyFitOptions {
   float max_overhang = 0.01f;       // trim level spheres sticking out further (fraction of D); 0 = off
   float coverage_epsilon = 0.005f;  // as a fraction of the bounding-box diagonal D
   float coverage_target = 0.997f;   // share of gap samples the gap pass aims to cover
-  uint32_t max_spheres = 0;         // total budget; 0 = none
+  uint32_t max_spheres = kDefaultBudget;  // total budget; 0 = none; see kDefaultBudget
   uint32_t gap_samples = 50000;     // the gap pass's own surface samples
   uint64_t gap_seed = 3;            // their seed (not METRICS.md's 1, so figures stay honest)
   uint32_t min_arc_hits = 3;        // an arc with fewer hits gets no sphere at that level
@@ -43,6 +50,9 @@ struct BodyFitOptions {
   float outside_weight = 0.6f;      // coverage share a gap sphere must win per outside-volume share it adds
   uint32_t gap_shifts = 1;          // extra candidates from seeds moved to the middle of their patch
   uint32_t refill_rounds = 8;       // within a budget: drop the weakest spheres and cover again (0 = off)
+  // Within a budget that stops the gap pass short: pattern search on every sphere's centre and
+  // radius (polish_spheres), outside volume priced at this weight (as outside_weight); 0 = off.
+  float polish_weight = 0.4f;
   bool tighten = true;              // at the end, shrink radii as far as coverage and defining points allow
   // Called with the share of the fit done, in [0, 1], rising, from the calling thread (e.g. a
   // progress bar); empty = none. It must not touch the fit's inputs.
@@ -66,16 +76,22 @@ struct BodyFit {
   SphereSet set;
   std::vector<RegionFitReport> regions;  // in the order of the specs
   float diagonal = 0.0f;                 // D of the mesh's bounding box
+  uint32_t max_spheres = 0;              // the total budget applied (total_budget); 0 = none
   uint32_t level_spheres = 0;            // spheres from the paper's levels
   uint32_t gap_spheres = 0;              // added by the gap pass
   uint32_t removed_for_budget = 0;
   uint32_t refill_rounds = 0;            // refill rounds that raised coverage (and were kept)
+  uint32_t polished = 0;                 // spheres moved by polish_spheres
   uint32_t tightened = 0;                // spheres shrunk by tighten_radii
   uint32_t trimmed = 0;                  // level spheres shrunk for overhang
   uint32_t dropped = 0;                  // level spheres removed by trimming
   double sample_coverage_levels = 0.0;   // gap-sample coverage after the levels
   double sample_coverage_final = 0.0;    // and at the end
 };
+
+// The total budget fit_body applies for `regions` regions: options.max_spheres, with
+// kDefaultBudget resolved to max(kDefaultMaxSpheres, regions).
+uint32_t total_budget(const BodyFitOptions& options, size_t regions);
 
 // Checks options and specs (ray count, p dividing it, PD range, δ, budgets: the total must
 // allow one sphere per region, coverage and gap-sample settings; NaN/Inf refused). The message

@@ -82,6 +82,44 @@ uint32_t enforce_budget(const CoverageSamples& samples, float epsilon, uint32_t 
 uint32_t tighten_radii(const TriangleMesh& mesh, const CoverageSamples& samples, float epsilon, float keep,
                        SphereSet& set);
 
+struct PolishOptions {
+  float epsilon = 0.0f;        // covered: within epsilon of some sphere (model units)
+  // A sphere's overhang bound r - dist(c, surface) (its overhang never exceeds it: a centre
+  // inside is r - dist from the farthest outside point) stays within max(this, its own bound
+  // on entry); model units.
+  float max_overhang = 0.0f;
+  // Price of outside volume in samples per unit volume: a move that covers one more sample may
+  // add 1 / outside_price of volume outside the body.
+  float outside_price = 0.0f;
+  float first_step = 0.0f;     // largest step of centre and radius (model units); halved `steps` times
+  uint32_t steps = 4;
+  uint32_t moves_per_step = 8; // improving moves per sphere and step size, at most
+  uint64_t seed = 4;           // of the outside-shell points (below)
+};
+
+struct PolishStats {
+  uint32_t moved = 0;            // spheres whose centre or radius changed
+  double coverage_before = 0.0;  // share of samples covered
+  double coverage_after = 0.0;
+  double outside_before = 0.0;   // estimated volume outside the body (model units³)
+  double outside_after = 0.0;
+};
+
+// Pattern search over each sphere's centre and radius in turn (set order; steps of ±first_step
+// along x, y, z, each with the radius held or changed by ±first_step, and of the radius alone;
+// the best move is taken, the step halved when none helps): a move is taken when the samples
+// that only this sphere covers gain more than outside_price times the outside volume only it
+// holds. The outside volume is estimated on points of a shell of thickness max_overhang around
+// the surface: one per sample, offset uniformly in a ball, weighted by the ball's volume over
+// the samples within reach (an unbiased volume estimate), outside when it lies on the outer side
+// of its nearest sample's triangle. A move keeps at least one of the sphere's defining points
+// inside (those a moved sphere leaves outside leave its definition, as in trimming), its centre
+// inside the body (a step shorter than the centre's distance to the surface; a sphere whose
+// centre is outside does not move) and its overhang bound. Deterministic. Error: samples on
+// triangles the query's mesh does not have.
+Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples& samples,
+                                   const PolishOptions& options, SphereSet& set);
+
 // Share of samples within epsilon of some sphere.
 double sample_coverage(std::span<const glm::vec3> points, std::span<const FittedSphere> spheres, float epsilon);
 
