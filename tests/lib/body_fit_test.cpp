@@ -299,6 +299,10 @@ TEST(PolishSpheres, KeepsDefiningPointsAndRaisesTheScore) {
   EXPECT_GT(st.coverage_after * 20000.0 - po.outside_price * st.outside_after,
             st.coverage_before * 20000.0 - po.outside_price * st.outside_before);
   EXPECT_EQ(sample_coverage(samples.value().points, set.spheres, po.epsilon), st.coverage_after);
+  SphereSet again = f.set;  // deterministic: the same input gives the same spheres bit for bit
+  ASSERT_TRUE(polish_spheres(query.value(), samples.value(), po, again).ok());
+  ASSERT_EQ(again.spheres.size(), set.spheres.size());
+  EXPECT_EQ(std::memcmp(again.spheres.data(), set.spheres.data(), set.spheres.size() * sizeof(FittedSphere)), 0);
   ASSERT_EQ(set.spheres.size(), f.set.spheres.size());
   for (size_t k = 0; k < set.spheres.size(); ++k) {
     const Sphere& s = set.spheres[k].sphere;
