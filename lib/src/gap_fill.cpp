@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <tuple>
 
 #include <glm/geometric.hpp>
 
@@ -20,6 +21,13 @@ namespace spherig {
 namespace {
 
 float gap_of(const glm::vec3& p, const Sphere& s) { return glm::distance(p, s.center) - s.radius; }
+
+// The surface point of a defining point.
+glm::vec3 point_of(const TriangleMesh& mesh, const SurfaceSample& c) {
+  const glm::uvec3 t = mesh.triangles[c.triangle];
+  return (1.0f - c.barycentric.x - c.barycentric.y) * mesh.positions[t.x] + c.barycentric.x * mesh.positions[t.y] +
+         c.barycentric.y * mesh.positions[t.z];
+}
 
 // Radius of the largest ball touching p with centre on p - r·n that stays inside the surface,
 // by bisection on r in [0, r_max]: a ball is inside when its centre is at least r from the
@@ -394,7 +402,6 @@ uint32_t tighten_radii(const TriangleMesh& mesh, const CoverageSamples& samples,
   return shrunk;
 }
 
-
 Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples& samples,
                                    const PolishOptions& options, SphereSet& set) {
   const TriangleMesh& mesh = query.mesh();
@@ -457,11 +464,7 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
     Sphere& s = set.spheres[k].sphere;
     if (!query.inside(s.center)) continue;
     defining.clear();
-    for (const SurfaceSample& c : set.contacts_of(k)) {
-      const glm::uvec3 t = mesh.triangles[c.triangle];
-      defining.push_back((1.0f - c.barycentric.x - c.barycentric.y) * mesh.positions[t.x] +
-                         c.barycentric.x * mesh.positions[t.y] + c.barycentric.y * mesh.positions[t.z]);
-    }
+    for (const SurfaceSample& c : set.contacts_of(k)) defining.push_back(point_of(mesh, c));
     float depth = query.distance(s.center);
     const float limit = std::max(options.max_overhang, s.radius - depth);
     // Score of replacing s by t: samples only this sphere covers minus the price of the shell
@@ -539,12 +542,9 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
   for (size_t k = 0; k < set.spheres.size(); ++k) {
     FittedSphere& fs = kept.spheres[k];
     fs.first_contact = uint32_t(kept.contacts.size());
-    for (const SurfaceSample& c : set.contacts_of(k)) {
-      const glm::uvec3 t = mesh.triangles[c.triangle];
-      const glm::vec3 p = (1.0f - c.barycentric.x - c.barycentric.y) * mesh.positions[t.x] +
-                          c.barycentric.x * mesh.positions[t.y] + c.barycentric.y * mesh.positions[t.z];
-      if (!was_moved[k] || glm::distance(fs.sphere.center, p) <= fs.sphere.radius) kept.contacts.push_back(c);
-    }
+    for (const SurfaceSample& c : set.contacts_of(k))
+      if (!was_moved[k] || glm::distance(fs.sphere.center, point_of(mesh, c)) <= fs.sphere.radius)
+        kept.contacts.push_back(c);
     fs.contact_count = uint32_t(kept.contacts.size()) - fs.first_contact;
   }
   set = std::move(kept);
