@@ -1,5 +1,5 @@
 // `spherig bench self-collision FILE... [--clip NAME|all] [--fps 30] [--spheres spheres.json]
-// [--refit closed|ceres|rigid] [--offsets none|mean|p90|max] [--csv frames.csv] [--json]
+// [--refit closed|ceres|rigid] [--offsets none|mean|p90|max|direction] [--csv frames.csv] [--json]
 // [--wall-clock]`: plays every clip, answers
 // self-collision on the refitted spheres and on the fully skinned mesh (the exact ground truth,
 // METRICS.md "Self-collision against exact ground truth", self_collision.h) and prints per
@@ -43,7 +43,7 @@ struct BenchCommand {
   uint32_t hops = kDefaultFilterHops;
   std::vector<std::string> include, exclude;
   double margin = 0.0;
-  std::string offsets = "p90";
+  std::string offsets = "direction";
   uint32_t repeat = 100;
   std::string csv;
   bool json = false;
@@ -237,7 +237,8 @@ int bench_file(const BenchCommand& cmd, const std::string& file, const Character
   // Per-sphere contact offsets from the rest pose (self_collision.h SurfaceOffset).
   if (Status s = refit.update(nullptr, 0.0f); !s) return fail(file + ": rest pose: " + s.message());
   const SurfaceOffset method = parse_offsets(cmd.offsets).value();  // checked in run_bench
-  if (auto o = sc.calibrate(refit.spheres(), method); !o) return fail(file + ": " + o.error().message);
+  if (auto o = sc.calibrate(refit.spheres(), method, refit.pose().skinning, refit.sphere_slots()); !o)
+    return fail(file + ": " + o.error().message);
 
   // Thread CPU time by default: on a loaded machine wall time also counts the time the process
   // waits for a core, which lands on whichever side is running. Everything timed runs on this
@@ -268,10 +269,12 @@ int bench_file(const BenchCommand& cmd, const std::string& file, const Character
       if (Status s = refit.update(clip, t, TimeWrap::kClamp); !s) return frame_fail(s.message());
       const double t1 = now();
       for (uint32_t r = 0; r < cmd.repeat; ++r)
-        if (Status s = sc.query_spheres(refit.spheres(), ContactMode::kAll); !s) return frame_fail(s.message());
+        if (Status s = sc.query_spheres(refit.spheres(), ContactMode::kAll, refit.pose().skinning); !s)
+          return frame_fail(s.message());
       const double t1b = now();
       for (uint32_t r = 0; r < cmd.repeat; ++r)
-        if (Status s = sc.query_spheres(refit.spheres()); !s) return frame_fail(s.message());
+        if (Status s = sc.query_spheres(refit.spheres(), ContactMode::kDeepestPerRegionPair, refit.pose().skinning); !s)
+          return frame_fail(s.message());
       const double t2 = now();
       // Exact path: pose + full-mesh skinning + BVH refit, then the first-contact query (the
       // fastest exact answer to "do these regions touch"; repeated like the sphere query, up to

@@ -23,7 +23,7 @@ namespace {
 struct ExportCommand {
   std::string file;
   std::string spheres;
-  std::string offsets = "p90";  // contact offsets of the contact flags (sphere_setup.h)
+  std::string offsets = "direction";  // contact offsets of the contact flags (sphere_setup.h)
   std::string clip = "all";
   double fps = 30.0;
   std::string output;
@@ -56,7 +56,7 @@ int run_export(const ExportCommand& cmd) {
   // The nodes' own transforms: the refit at the rest pose, in model space like the skinned mesh
   // (binding.rest is in bind space, which differs for e.g. CesiumMan).
   if (Status s = runtime.update(nullptr, 0.0f); !s) return fail("rest pose: " + s.message());
-  auto recorder = ExportRecorder::create(std::move(spheres), runtime.spheres());
+  auto recorder = ExportRecorder::create(std::move(spheres), runtime.spheres(), runtime.pose().skinning);
   if (!recorder) return fail(recorder.error().message);
   ExportRecorder& out = recorder.value();
   for (const Clip* clip : clips) {
@@ -66,7 +66,7 @@ int run_export(const ExportCommand& cmd) {
     for (uint32_t k = 0; k < frames; ++k) {
       const float time = float(double(clip->start) + double(k) / cmd.fps);
       Status s = runtime.update(clip, time, TimeWrap::kClamp);
-      if (s) s = out.add_frame(time, runtime.spheres());
+      if (s) s = out.add_frame(time, runtime.spheres(), runtime.pose().skinning);
       if (!s) return fail(clip->name + " frame " + std::to_string(k) + ": " + s.message());
     }
   }

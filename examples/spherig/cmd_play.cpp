@@ -40,7 +40,7 @@ struct PlayCommand {
   double fps = 30.0;
   std::string refit = "closed";
   std::string spheres;
-  std::string offsets = "p90";  // contact offsets of the contact flags (sphere_setup.h)
+  std::string offsets = "direction";  // contact offsets of the contact flags (sphere_setup.h)
   uint32_t ceres_iterations = 5;
   double time_cap_ms = 0.0;
   double smoothness = 0.0;
@@ -306,7 +306,7 @@ int run_play(const PlayCommand& cmd) {
     if (!offsets) return fail(offsets.error().message);
     auto same = character_spheres(character, cmd.spheres, cmd.fit, offsets.value());
     if (!same) return fail(same.error().message);
-    auto made_recorder = ExportRecorder::create(std::move(same).value(), refit.spheres());
+    auto made_recorder = ExportRecorder::create(std::move(same).value(), refit.spheres(), refit.pose().skinning);
     if (!made_recorder) return fail(made_recorder.error().message);
     recorder.emplace(std::move(made_recorder).value());
   }
@@ -321,7 +321,7 @@ int run_play(const PlayCommand& cmd) {
       const float t = float(double(clip->start) + double(k) / cmd.fps);
       const bool volume = cmd.volume_every > 0 && k % cmd.volume_every == 0;
       Status s = run_frame(*clip, k, t, volume);
-      if (s && recorder) s = recorder->add_frame(t, refit.spheres());
+      if (s && recorder) s = recorder->add_frame(t, refit.spheres(), refit.pose().skinning);
       if (!s) return fail(clip->name + " frame " + std::to_string(k) + ": " + s.message());
       if (tty) std::fprintf(stderr, "\r%s: frame %u/%u ", clip->name.c_str(), k + 1, frames);
     }

@@ -36,7 +36,7 @@ namespace {
 struct RenderCommand {
   std::string file;
   std::string spheres;
-  std::string offsets = "p90";  // contact offsets of the contact flags (sphere_setup.h)
+  std::string offsets = "direction";  // contact offsets of the contact flags (sphere_setup.h)
   std::string clip;
   double time = NAN;
   std::string view = "threequarter";
@@ -97,7 +97,7 @@ class Scene {
   // Contacts and uncovered samples of the posed frame; the scene to render.
   Result<RenderScene> scene(uint32_t& contacts, uint32_t& uncovered) {
     const std::span<const Sphere> spheres = refit_.spheres();
-    if (Status s = contact_flags(spheres_, spheres, contacts_, summary_, contact_flags_); !s) return Error{s.message()};
+    if (Status s = contact_flags(spheres_, spheres, refit_.pose().skinning, contacts_, summary_, contact_flags_); !s) return Error{s.message()};
     contacts = uint32_t(std::count(contact_flags_.begin(), contact_flags_.end(), uint8_t(1)));
     evaluate_samples(mesh_.positions, mesh_.triangles, samples_, sample_points_);
     uncovered_.clear();

@@ -20,15 +20,18 @@ namespace spherig::cli {
 class ExportRecorder {
  public:
   // `rest`: the spheres at the rest pose in model space (CharacterRefit::update(nullptr, 0)),
-  // one per sphere of `spheres`. Errors: a size mismatch, a collider failure.
-  static Result<ExportRecorder> create(CharacterSpheres spheres, std::span<const Sphere> rest);
+  // one per sphere of `spheres`, and that pose's skinning matrices. Errors: a size mismatch, a
+  // collider failure.
+  static Result<ExportRecorder> create(CharacterSpheres spheres, std::span<const Sphere> rest,
+                                       std::span<const glm::mat4> rest_skinning);
 
   // Starts the track of `clip` (its glTF animation); frames added next belong to it.
   void begin_clip(const Clip& clip);
   // Records one frame of the current clip at clip time `time`. A time not after the previous
   // frame's (rounding at the clip's end) is skipped, so the times stay strictly increasing.
-  // Errors: no clip begun, a size mismatch, a collider failure.
-  Status add_frame(float time, std::span<const Sphere> spheres);
+  // `skinning`: the frame's skinning matrices. Errors: no clip begun, a size mismatch, a
+  // collider failure.
+  Status add_frame(float time, std::span<const Sphere> spheres, std::span<const glm::mat4> skinning);
   // Writes `source` with the recorded spheres to `output` (.glb), see export_gltf_with_spheres.
   Status write(const std::string& source, const std::string& output) const;
 

@@ -47,7 +47,20 @@ Result<CharacterSpheres> character_spheres(const Character& character, const std
   s.collider = std::move(collider).value();
   auto o = rig_contact_offsets(character, s.binding, s.sphere_joint, s.sphere_region, offsets);
   if (!o) return Error{character.source_path + ": contact offsets: " + o.error().message};
-  if (Status st = s.collider.set_offsets(o.value()); !st) return Error{st.message()};
+  if (offsets != SurfaceOffset::kDirection) {
+    if (Status st = s.collider.set_offsets(o.value()); !st) return Error{st.message()};
+    return s;
+  }
+  // Direction offsets turn with the first skin slot of each sphere's joint, as in the rig.
+  std::vector<uint32_t> slots;
+  for (uint32_t node : s.sphere_joint) {
+    const auto it = std::find_if(character.slots.begin(), character.slots.end(),
+                                 [&](const SkinSlot& slot) { return slot.node == node; });
+    if (it == character.slots.end()) return Error{"joint node " + std::to_string(node) + " is not a skinning joint"};
+    slots.push_back(uint32_t(it - character.slots.begin()));
+  }
+  if (Status st = s.collider.set_direction_offsets(o.value(), kContactOffsetGrid, slots); !st)
+    return Error{st.message()};
   return s;
 }
 
@@ -56,20 +69,23 @@ Result<SurfaceOffset> parse_offsets(const std::string& value) {
   if (value == "mean") return SurfaceOffset::kMean;
   if (value == "p90") return SurfaceOffset::kP90;
   if (value == "max") return SurfaceOffset::kMax;
-  return Error{"--offsets " + value + ": expected none, mean, p90 or max"};
+  if (value == "direction") return SurfaceOffset::kDirection;
+  return Error{"--offsets " + value + ": expected none, mean, p90, max or direction"};
 }
 
 void add_offsets_option(CLI::App& cmd, std::string& value) {
   cmd.add_option("--offsets", value,
-                 "per-sphere contact offsets from the rest fit (self_collision.h): none (plain overlap), mean, p90 or max")
+                 "per-sphere contact offsets from the rest fit (self_collision.h): none (plain overlap), mean, p90, max or direction")
       ->capture_default_str();
 }
 
-Status contact_flags(CharacterSpheres& s, std::span<const Sphere> spheres, std::vector<Contact>& scratch,
-                     std::vector<RegionPairContact>& summary, std::span<uint8_t> flags) {
+Status contact_flags(CharacterSpheres& s, std::span<const Sphere> spheres, std::span<const glm::mat4> skinning,
+                     std::vector<Contact>& scratch, std::vector<RegionPairContact>& summary, std::span<uint8_t> flags) {
   scratch.resize(s.collider.contact_bound());
   summary.resize(s.collider.region_pair_bound());
-  auto counts = s.collider.collide_self(spheres, {}, scratch, summary);
+  ContactQuery query;
+  query.frames = skinning;
+  auto counts = s.collider.collide_self(spheres, query, scratch, summary);
   if (!counts) return Error{counts.error().message};
   std::fill(flags.begin(), flags.end(), uint8_t(0));
   for (uint32_t i = 0; i < counts.value().contacts; ++i) flags[scratch[i].a] = flags[scratch[i].b] = 1;

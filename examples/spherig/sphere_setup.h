@@ -1,7 +1,8 @@
 // The spheres of a character for the picture and export commands: loaded from spherig fit's
 // files or fitted now, with each sphere's region (an index into the character's regions) and
 // a self-collision query over them with the default filter and the rest fit's contact offsets
-// (--offsets none|mean|p90|max, as spherig bench; p90 by default, as the runtime rig).
+// (--offsets none|mean|p90|max|direction, as spherig bench; direction by default, as the runtime
+// rig).
 #pragma once
 
 #include <string>
@@ -29,15 +30,17 @@ struct CharacterSpheres {
 // fits with `fit`; sets the collider's contact offsets (rig_contact_offsets, character_rig.h) by
 // `offsets`. Errors name the file or the option.
 Result<CharacterSpheres> character_spheres(const Character& character, const std::string& spheres_path,
-                                           const FitArguments& fit, SurfaceOffset offsets = SurfaceOffset::kP90);
+                                           const FitArguments& fit, SurfaceOffset offsets = SurfaceOffset::kDirection);
 
-// --offsets VALUE: none, mean, p90 or max. Errors name the option.
+// --offsets VALUE: none, mean, p90, max or direction. Errors name the option.
 Result<SurfaceOffset> parse_offsets(const std::string& value);
-// Registers --offsets (default p90) into `value`.
+// Registers --offsets (default: what `value` holds) into `value`.
 void add_offsets_option(CLI::App& cmd, std::string& value);
 
-// Per sphere 1 when in self-contact with another sphere this frame (flags.size() == spheres).
-Status contact_flags(CharacterSpheres& s, std::span<const Sphere> spheres, std::vector<Contact>& scratch,
-                     std::vector<RegionPairContact>& summary, std::span<uint8_t> flags);
+// Per sphere 1 when in self-contact with another sphere this frame (flags.size() == spheres);
+// `skinning`: this frame's skinning matrices (CharacterRefit::pose), the frames of direction
+// offsets.
+Status contact_flags(CharacterSpheres& s, std::span<const Sphere> spheres, std::span<const glm::mat4> skinning,
+                     std::vector<Contact>& scratch, std::vector<RegionPairContact>& summary, std::span<uint8_t> flags);
 
 }  // namespace spherig::cli

@@ -59,11 +59,47 @@ constexpr float kSlack = 1e-5f;
 
 }  // namespace
 
+uint32_t direction_bin(const glm::vec3& v, uint32_t grid) {
+  const float l1 = std::abs(v.x) + std::abs(v.y) + std::abs(v.z);
+  if (!(l1 > 0.0f) || !(l1 <= FLT_MAX)) return 0;
+  float px = v.x / l1, py = v.y / l1;
+  if (v.z < 0.0f) {  // the lower half folds over the square's corners
+    const float ax = std::abs(px), ay = std::abs(py);
+    px = px >= 0.0f ? 1.0f - ay : ay - 1.0f;
+    py = py >= 0.0f ? 1.0f - ax : ax - 1.0f;
+  }
+  const float g = float(grid);
+  const uint32_t i = std::min(uint32_t(std::max((px + 1.0f) * 0.5f * g, 0.0f)), grid - 1);
+  const uint32_t j = std::min(uint32_t(std::max((py + 1.0f) * 0.5f * g, 0.0f)), grid - 1);
+  return j * grid + i;
+}
+
+glm::vec3 bin_direction(uint32_t bin, uint32_t grid, float u, float v) {
+  const float px = 2.0f * (float(bin % grid) + u) / float(grid) - 1.0f;
+  const float py = 2.0f * (float(bin / grid) + v) / float(grid) - 1.0f;
+  const float z = 1.0f - std::abs(px) - std::abs(py);
+  if (z >= 0.0f) return glm::normalize(glm::vec3(px, py, z));
+  const float x = px >= 0.0f ? 1.0f - std::abs(py) : std::abs(py) - 1.0f;
+  const float y = py >= 0.0f ? 1.0f - std::abs(px) : std::abs(px) - 1.0f;
+  return glm::normalize(glm::vec3(x, y, z));
+}
+
+glm::vec3 to_frame(const glm::mat4& m, const glm::vec3& v) {
+  // The rows of m⁻¹ · det are the cross products of m's columns.
+  const glm::vec3 c0(m[0]), c1(m[1]), c2(m[2]);
+  const glm::vec3 r0 = glm::cross(c1, c2), r1 = glm::cross(c2, c0), r2 = glm::cross(c0, c1);
+  const glm::vec3 w(glm::dot(r0, v), glm::dot(r1, v), glm::dot(r2, v));
+  const float det = glm::dot(c0, r0);
+  return det < 0.0f ? -w : det > 0.0f ? w : glm::vec3(0.0f);
+}
+
 // What a self query writes: contacts in kAll order (truncating) and how many it found.
 struct SphereCollider::Sink {
   std::span<const Sphere> spheres;
   std::span<Contact> contacts;
   ContactMode mode;
+  const glm::mat4* frames = nullptr;  // with direction offsets
+  float half_margin = 0.0f;
   uint32_t written = 0, found = 0;
 };
 
@@ -136,7 +172,51 @@ Status SphereCollider::set_offsets(std::span<const float> offsets) {
     if (!std::isfinite(offsets[i])) return Error{"offsets[" + std::to_string(i) + "]: must be finite"};
   offsets_.assign(offsets.begin(), offsets.end());
   for (size_t k = 0; k < members_.size(); ++k) member_offset_[k] = members_[k] == kNoId ? 0.0f : offsets_[members_[k]];
+  grid_ = 0;
+  table_.clear();
+  frame_slots_.clear();
+  frame_bound_ = 0;
   return {};
+}
+
+Status SphereCollider::set_direction_offsets(std::span<const float> table, uint32_t grid,
+                                             std::span<const uint32_t> frame_slots) {
+  const size_t n = regions_.size();
+  if (grid == 0 || grid > kMaxOffsetGrid)
+    return Error{"direction offsets: grid " + std::to_string(grid) + ", expected 1 to " + std::to_string(kMaxOffsetGrid)};
+  const size_t bins = size_t(grid) * grid;
+  if (table.size() != n * bins)
+    return Error{"direction offsets: " + std::to_string(table.size()) + " given for " + std::to_string(n) +
+                 " spheres of " + std::to_string(bins) + " bins"};
+  if (frame_slots.size() != n)
+    return Error{"direction offsets: " + std::to_string(frame_slots.size()) + " frame slots for " + std::to_string(n) +
+                 " spheres"};
+  // The broad phase and the vector sweep test with each sphere's largest offset: a superset.
+  std::vector<float> largest(n, -INFINITY);
+  for (size_t i = 0; i < n; ++i)
+    for (size_t k = 0; k < bins; ++k) {
+      const float o = table[i * bins + k];
+      if (!std::isfinite(o)) return Error{"direction offsets[" + std::to_string(i * bins + k) + "]: must be finite"};
+      largest[i] = std::max(largest[i], o);
+    }
+  if (Status s = set_offsets(largest); !s) return s;
+  grid_ = grid;
+  table_.assign(table.begin(), table.end());
+  frame_slots_.assign(frame_slots.begin(), frame_slots.end());
+  for (uint32_t f : frame_slots_) frame_bound_ = std::max(frame_bound_, f + 1);
+  return {};
+}
+
+bool SphereCollider::touch_directional(uint32_t a, uint32_t b, const Sink& sink) const {
+  const Sphere& sa = sink.spheres[a];
+  const Sphere& sb = sink.spheres[b];
+  const glm::vec3 v = sb.center - sa.center;
+  const size_t bins = size_t(grid_) * grid_;
+  const float oa = table_[a * bins + direction_bin(to_frame(sink.frames[frame_slots_[a]], v), grid_)];
+  const float ob = table_[b * bins + direction_bin(to_frame(sink.frames[frame_slots_[b]], -v), grid_)];
+  // Each side's r + o + margin / 2, as the sweep's reach.
+  const float sum = (sa.radius + oa + sink.half_margin) + (sb.radius + ob + sink.half_margin);
+  return sum >= 0.0f && glm::dot(v, v) <= sum * sum;
 }
 
 bool SphereCollider::sweep(uint32_t slot, bool cull, Sink& sink) {
@@ -165,7 +245,9 @@ bool SphereCollider::sweep(uint32_t slot, bool cull, Sink& sink) {
     for (uint32_t j = s.b0; j < s.b1; ++j) {
       const float dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i], sum = reach[j] + reach[i];
       if (!(dx * dx + dy * dy + dz * dz <= sum * sum && sum >= 0.0f)) continue;
-      if (!record(slot, std::min(members_[i], members_[j]), std::max(members_[i], members_[j]), sink)) return false;
+      const uint32_t a = std::min(members_[i], members_[j]), b = std::max(members_[i], members_[j]);
+      if (grid_ != 0 && !touch_directional(a, b, sink)) continue;
+      if (!record(slot, a, b, sink)) return false;
     }
   }
   return true;
@@ -197,6 +279,9 @@ Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spher
                                                    std::span<Contact> contacts,
                                                    std::span<RegionPairContact> summary) {
   if (Status s = check_query(spheres, regions_.size(), query); !s) return Error{s.message()};
+  if (grid_ != 0 && query.frames.size() < frame_bound_)
+    return Error{"query.frames: " + std::to_string(query.frames.size()) + " given, the direction offsets use " +
+                 std::to_string(frame_bound_)};
   const uint32_t regions = filter_.region_count();
   const float half_margin = 0.5f * query.margin;
   // Gather by region into the arrays, validating without branches and boxing each region.
@@ -232,7 +317,7 @@ Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spher
   if (!(finite_all[0] & finite_all[1] & finite_all[2] & finite_all[3]) || !radii_ok)
     return Error{check_spheres(spheres, "spheres").message()};
 
-  Sink sink{spheres, contacts, query.mode};
+  Sink sink{spheres, contacts, query.mode, query.frames.data(), half_margin};
   if (broad_phase_ == BroadPhase::kAllPairs) {
     // Reference: every pair of every allowed region pair, straight from the spheres.
     const auto stopped = [&sink] { return sink.mode == ContactMode::kAny && sink.found > 0; };
@@ -242,10 +327,15 @@ Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spher
         for (uint32_t j = s.b0; j < s.b1 && !stopped(); ++j) {
           if (members_[j] == kNoId) continue;
           const uint32_t a = std::min(members_[i], members_[j]), b = std::max(members_[i], members_[j]);
-          const glm::vec3 v = spheres[b].center - spheres[a].center;
-          // The sweep's sum: each side's r + o + margin / 2, added (commutative: bit-equal).
-          const float sum = (spheres[a].radius + offsets_[a] + half_margin) + (spheres[b].radius + offsets_[b] + half_margin);
-          if (sum < 0.0f || glm::dot(v, v) > sum * sum) continue;
+          if (grid_ != 0) {
+            if (!touch_directional(a, b, sink)) continue;
+          } else {
+            const glm::vec3 v = spheres[b].center - spheres[a].center;
+            // The sweep's sum: each side's r + o + margin / 2, added (commutative: bit-equal).
+            const float sum =
+                (spheres[a].radius + offsets_[a] + half_margin) + (spheres[b].radius + offsets_[b] + half_margin);
+            if (sum < 0.0f || glm::dot(v, v) > sum * sum) continue;
+          }
           record(slot, a, b, sink);  // a kAny stop is seen by stopped()
         }
     }

@@ -62,9 +62,10 @@ Result<SphereRig> make_sphere_rig(const Character& character, const SphereBindin
   for (size_t r = 0; same && r < own.regions.size(); ++r)
     same = own.regions[r].name == regions.regions[r].name && own.regions[r].parent == regions.regions[r].parent;
   if (!same) return Error{"rig: the regions are not character_regions of " + character.source_path};
-  auto offsets = rig_contact_offsets(character, binding, sphere_joint, sphere_region);
+  auto offsets = rig_contact_offsets(character, binding, sphere_joint, sphere_region, SurfaceOffset::kDirection);
   if (!offsets) return Error{"rig: contact offsets: " + offsets.error().message};
   rig.contact_offsets = std::move(offsets).value();
+  rig.contact_offset_grid = kContactOffsetGrid;
   if (Status s = validate_rig(rig); !s) return Error{s.message()};
   return rig;
 }
@@ -81,7 +82,9 @@ Result<std::vector<float>> rig_contact_offsets(const Character& character, const
   auto refit = CharacterRefit::create(character, binding, sphere_joint, CharacterRefitOptions{});
   if (!refit) return refit.error();
   if (Status s = refit.value().update(nullptr, 0.0f); !s) return Error{"rest pose: " + s.message()};
-  return sc.value().calibrate(refit.value().spheres(), method);
+  // Direction offsets turn with the skinning matrix of the sphere's joint: the rig's sphere_joints.
+  return sc.value().calibrate(refit.value().spheres(), method, refit.value().pose().skinning,
+                              refit.value().sphere_slots());
 }
 
 Result<SphereRig> fit_sphere_rig(const Character& character, const CharacterFitOptions& options) {

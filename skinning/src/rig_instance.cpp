@@ -25,9 +25,13 @@ Result<RigInstance> RigInstance::create(const SphereRig& rig, const RigOptions& 
   if (!filter) return Error{"rig instance: filter: " + filter.error().message};
   auto collider = SphereCollider::create(rig.sphere_regions, rig.sphere_joints, std::move(filter).value());
   if (!collider) return Error{"rig instance: spheres: " + collider.error().message};
-  if (options.offsets && !rig.contact_offsets.empty())
-    if (Status s = collider.value().set_offsets(rig.contact_offsets); !s)
-      return Error{"rig instance: contact offsets: " + s.message()};
+  if (options.offsets && !rig.contact_offsets.empty()) {
+    // Direction offsets turn with each sphere's joint: the frames of the query are the skinning matrices.
+    Status s = rig.contact_offset_grid ? collider.value().set_direction_offsets(
+                                             rig.contact_offsets, rig.contact_offset_grid, rig.sphere_joints)
+                                       : collider.value().set_offsets(rig.contact_offsets);
+    if (!s) return Error{"rig instance: contact offsets: " + s.message()};
+  }
 
   RigInstance out;
   out.rig_ = &rig;
@@ -93,6 +97,7 @@ Status RigInstance::run() {
   ContactQuery query;
   query.mode = options_.contacts;
   query.margin = margin_;
+  query.frames = skinning;
   auto counts = collider_.collide_self(spheres_, query, contacts_, summary_);
   if (!counts) return Error{counts.error().message};
   counts_ = counts.value();

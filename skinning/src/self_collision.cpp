@@ -6,6 +6,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include <glm/geometric.hpp>
+#include <glm/mat3x3.hpp>
+
 #include "spherig/mesh_query.h"
 #include "spherig/metrics.h"
 #include "spherig/pose_sampler.h"
@@ -85,7 +88,9 @@ Result<SelfCollision> SelfCollision::create(const Character& character, const Re
   return out;
 }
 
-Result<std::vector<float>> SelfCollision::calibrate(std::span<const Sphere> rest_spheres, SurfaceOffset method) {
+Result<std::vector<float>> SelfCollision::calibrate(std::span<const Sphere> rest_spheres, SurfaceOffset method,
+                                                   std::span<const glm::mat4> rest_frames,
+                                                   std::span<const uint32_t> frame_slots) {
   const size_t n = rest_spheres.size();
   if (n != collider_.sphere_count())
     return Error{"self collision: calibrate: " + std::to_string(n) + " spheres for " +
@@ -96,22 +101,52 @@ Result<std::vector<float>> SelfCollision::calibrate(std::span<const Sphere> rest
         !std::isfinite(s.radius) || s.radius < 0.0f)
       return Error{"self collision: calibrate: sphere " + std::to_string(i) + ": not finite or negative radius"};
   }
-  std::vector<float> offsets(n, 0.0f);
+  const bool directional = method == SurfaceOffset::kDirection;
+  if (directional) {
+    if (frame_slots.size() != n)
+      return Error{"self collision: calibrate: " + std::to_string(frame_slots.size()) + " frame slots for " +
+                   std::to_string(n) + " spheres"};
+    for (size_t i = 0; i < n; ++i)
+      if (frame_slots[i] >= rest_frames.size())
+        return Error{"self collision: calibrate: sphere " + std::to_string(i) + ": frame slot " +
+                     std::to_string(frame_slots[i]) + " out of range (" + std::to_string(rest_frames.size()) +
+                     " frames)"};
+  }
+  const uint32_t grid = kContactOffsetGrid, bins = directional ? grid * grid : 1;
+  std::vector<float> offsets(n * bins, 0.0f);
   if (method != SurfaceOffset::kNone) {
     TriangleMesh rest{character_->bind_mesh};
     rest.positions = rest_positions_;
     auto mq = MeshQuery::build(rest);
     if (!mq) return Error{"self collision: calibrate: " + mq.error().message};
-    std::vector<glm::vec3> unit(256), probes;
-    fibonacci_points(unit);
-    std::vector<float> distance, signed_offset;
+    // Probe directions: 256 Fibonacci points, or (direction offsets) kBinSamples² per bin in the
+    // sphere's frame, with their bin.
+    std::vector<glm::vec3> unit;
+    std::vector<uint32_t> unit_bin;
+    if (directional) {
+      for (uint32_t b = 0; b < bins; ++b)
+        for (uint32_t v = 0; v < kBinSamples; ++v)
+          for (uint32_t u = 0; u < kBinSamples; ++u) {
+            unit.push_back(bin_direction(b, grid, (float(u) + 0.5f) / kBinSamples, (float(v) + 0.5f) / kBinSamples));
+            unit_bin.push_back(b);
+          }
+    } else {
+      unit.resize(256);
+      fibonacci_points(unit);
+      unit_bin.assign(unit.size(), 0);
+    }
+    std::vector<glm::vec3> probes;
+    std::vector<uint32_t> probe_bin;
+    std::vector<float> distance, signed_offset, sorted, bin_e;
     std::vector<uint8_t> inside, in_tested;
     for (size_t i = 0; i < n; ++i) {
       const Sphere& s = rest_spheres[i];
+      const glm::mat3 frame = directional ? glm::mat3(rest_frames[frame_slots[i]]) : glm::mat3(1.0f);
       probes.clear();
+      probe_bin.clear();
       in_tested.clear();
-      for (const glm::vec3& u : unit) {
-        const glm::vec3 p = s.center + s.radius * u;
+      for (size_t k = 0; k < unit.size(); ++k) {
+        const glm::vec3 p = s.center + s.radius * (directional ? glm::normalize(frame * unit[k]) : unit[k]);
         // Inside another sphere of its region or of a region never tested against it (the
         // joint's neighbour): not on the body's surface. Spheres of tested regions do not
         // hide a probe: an overlap with them at rest is what the offset must see.
@@ -123,10 +158,11 @@ Result<std::vector<float>> SelfCollision::calibrate(std::span<const Sphere> rest
         }
         if (covered) continue;
         probes.push_back(p);
+        probe_bin.push_back(unit_bin[k]);
         in_tested.push_back(tested);
       }
       if (probes.empty()) {
-        offsets[i] = 0.5f * threshold_;
+        std::fill_n(offsets.begin() + i * bins, bins, 0.5f * threshold_);
         continue;
       }
       distance.resize(probes.size());
@@ -139,34 +175,48 @@ Result<std::vector<float>> SelfCollision::calibrate(std::span<const Sphere> rest
         signed_offset[k] = inside[k] ? -distance[k] : distance[k];
         if (in_tested[k]) overlap_max = std::max(overlap_max, signed_offset[k]);
       }
-      std::sort(signed_offset.begin(), signed_offset.end());
+      sorted = signed_offset;
+      std::sort(sorted.begin(), sorted.end());
       float e = 0.0f;
       switch (method) {
         case SurfaceOffset::kMean: {
           double sum = 0.0;
-          for (float v : signed_offset) sum += v;
-          e = float(sum / double(signed_offset.size()));
+          for (float v : sorted) sum += v;
+          e = float(sum / double(sorted.size()));
           break;
         }
-        case SurfaceOffset::kP90: e = signed_offset[(signed_offset.size() - 1) * 9 / 10]; break;
-        case SurfaceOffset::kMax: e = signed_offset.back(); break;
+        case SurfaceOffset::kP90:
+        case SurfaceOffset::kDirection: e = sorted[(sorted.size() - 1) * 9 / 10]; break;
+        case SurfaceOffset::kMax: e = sorted.back(); break;
         case SurfaceOffset::kNone: break;
       }
       // Overlaps with tested regions already present at rest are contacts only if the
       // surfaces meet there: take them at their worst.
       e = std::max(e, overlap_max);
-      offsets[i] = 0.5f * threshold_ - e;
+      if (!directional) {
+        offsets[i] = 0.5f * threshold_ - e;
+        continue;
+      }
+      // Per bin, the largest surface offset of its exposed probes (an overlap at rest included):
+      // the side of the sphere that faces a contact in that direction. Bins with no exposed
+      // probe (inside the region's other spheres) keep the sphere's own rule above.
+      bin_e.assign(bins, -INFINITY);
+      for (size_t k = 0; k < probes.size(); ++k) bin_e[probe_bin[k]] = std::max(bin_e[probe_bin[k]], signed_offset[k]);
+      for (uint32_t b = 0; b < bins; ++b) offsets[i * bins + b] = 0.5f * threshold_ - (bin_e[b] == -INFINITY ? e : bin_e[b]);
     }
   }
-  if (Status st = collider_.set_offsets(offsets); !st) return Error{"self collision: calibrate: " + st.message()};
+  Status st = directional ? collider_.set_direction_offsets(offsets, grid, frame_slots) : collider_.set_offsets(offsets);
+  if (!st) return Error{"self collision: calibrate: " + st.message()};
   return offsets;
 }
 
-Status SelfCollision::query_spheres(std::span<const Sphere> spheres, ContactMode mode) {
+Status SelfCollision::query_spheres(std::span<const Sphere> spheres, ContactMode mode,
+                                    std::span<const glm::mat4> frames) {
   if (mode == ContactMode::kAny) return Error{"self collision: query_spheres needs kAll or kDeepestPerRegionPair"};
   ContactQuery query;
   query.mode = mode;
   query.margin = margin_;
+  query.frames = frames;
   auto counts = collider_.collide_self(spheres, query, contacts_, summary_);
   if (!counts) return Error{counts.error().message};
   counts_ = counts.value();

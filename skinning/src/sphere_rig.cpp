@@ -8,6 +8,7 @@
 
 #include "spherig/byte_stream.h"
 #include "spherig/collision_filter.h"
+#include "spherig/sphere_collider.h"
 
 namespace spherig {
 namespace {
@@ -64,9 +65,13 @@ Status validate_rig(const SphereRig& rig) {
                    " out of range"};
   }
   if (!(rig.diagonal > 0.0f) || !std::isfinite(rig.diagonal)) return Error{"rig: diagonal must be finite and > 0"};
-  if (!rig.contact_offsets.empty() && rig.contact_offsets.size() != spheres)
+  if (rig.contact_offset_grid > kMaxOffsetGrid)
+    return Error{"rig: contact offset grid " + std::to_string(rig.contact_offset_grid) + " (at most " +
+                 std::to_string(kMaxOffsetGrid) + ")"};
+  const size_t bins = rig.contact_offset_grid ? size_t(rig.contact_offset_grid) * rig.contact_offset_grid : 1;
+  if (!rig.contact_offsets.empty() && rig.contact_offsets.size() != spheres * bins)
     return Error{"rig: " + std::to_string(rig.contact_offsets.size()) + " contact offsets for " +
-                 std::to_string(spheres) + " spheres"};
+                 std::to_string(spheres) + " spheres of " + std::to_string(bins) + " bins"};
   for (size_t s = 0; s < rig.contact_offsets.size(); ++s)
     if (!std::isfinite(rig.contact_offsets[s]))
       return Error{"rig: contact_offsets[" + std::to_string(s) + "] is not finite"};
@@ -92,6 +97,7 @@ std::vector<uint8_t> serialize_rig(const SphereRig& rig) {
   for (int32_t p : rig.region_parents) w.u32(uint32_t(p));
   for (uint32_t r : rig.sphere_regions) w.u32(r);
   for (uint32_t j : rig.sphere_joints) w.u32(j);
+  w.u32(rig.contact_offset_grid);
   w.u32(uint32_t(rig.contact_offsets.size()));
   for (float o : rig.contact_offsets) w.f32(o);
   const std::vector<uint8_t> binding = serialize_binding(rig.binding);
@@ -109,7 +115,7 @@ Result<SphereRig> deserialize_rig(std::span<const uint8_t> bytes) {
   if (version != kRigFormatVersion)
     return Error{"rig file: format version " + std::to_string(version) + ", this build reads " +
                  std::to_string(kRigFormatVersion) +
-                 (version < kRigFormatVersion ? " (written before the contact offsets: re-run spherig fit)" : "")};
+                 (version < kRigFormatVersion ? " (written before the direction contact offsets: re-run spherig fit)" : "")};
   const auto body = bytes.first(bytes.size() - 8);
   if (ByteReader(bytes.subspan(bytes.size() - 8)).u64() != fnv1a64(body))
     return Error{"rig file: checksum mismatch (truncated or corrupt)"};
@@ -141,9 +147,15 @@ Result<SphereRig> deserialize_rig(std::span<const uint8_t> bytes) {
   for (auto& x : rig.sphere_regions) x = b.u32();
   rig.sphere_joints.resize(spheres);
   for (auto& x : rig.sphere_joints) x = b.u32();
+  rig.contact_offset_grid = b.u32();
+  if (rig.contact_offset_grid > kMaxOffsetGrid)
+    return Error{"rig file: contact offset grid " + std::to_string(rig.contact_offset_grid) + " (at most " +
+                 std::to_string(kMaxOffsetGrid) + ")"};
+  const uint64_t bins = rig.contact_offset_grid ? uint64_t(rig.contact_offset_grid) * rig.contact_offset_grid : 1;
   const uint32_t offsets = b.u32();
-  if (offsets != 0 && offsets != spheres)
-    return Error{"rig file: " + std::to_string(offsets) + " contact offsets for " + std::to_string(spheres) + " spheres"};
+  if (offsets != 0 && offsets != spheres * bins)
+    return Error{"rig file: " + std::to_string(offsets) + " contact offsets for " + std::to_string(spheres) +
+                 " spheres of " + std::to_string(bins) + " bins"};
   rig.contact_offsets.resize(offsets);
   for (auto& o : rig.contact_offsets) o = b.f32();
   const uint64_t blob_size = b.u64();

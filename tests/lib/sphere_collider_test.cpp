@@ -9,6 +9,8 @@
 #include <tuple>
 #include <vector>
 
+#include <glm/gtc/matrix_transform.hpp>
+
 #include "lib/test_collision.h"
 
 namespace spherig {
@@ -489,6 +491,170 @@ TEST(SphereCollider, OffsetsActAsRadiusChangesInTheContactRule) {
   EXPECT_TRUE(run(c, l.spheres).contacts.empty());
   EXPECT_FALSE(c.set_offsets(std::vector<float>{0.0f}).ok());
   EXPECT_FALSE(c.set_offsets(std::vector<float>{0.0f, NAN}).ok());
+}
+
+TEST(DirectionBins, EveryPointOfABinMapsBackToIt) {
+  for (uint32_t grid : {1u, 2u, 5u, 8u, 16u}) {
+    std::vector<uint32_t> hits(grid * grid, 0);
+    for (uint32_t b = 0; b < grid * grid; ++b)
+      for (float u : {0.05f, 0.5f, 0.95f})
+        for (float v : {0.05f, 0.5f, 0.95f}) {
+          const glm::vec3 d = bin_direction(b, grid, u, v);
+          EXPECT_NEAR(glm::length(d), 1.0f, 1e-6f);
+          EXPECT_EQ(direction_bin(d, grid), b) << "grid " << grid << " bin " << b << " at " << u << ", " << v;
+          EXPECT_EQ(direction_bin(7.5f * d, grid), b);  // any length
+          ++hits[direction_bin(d, grid)];
+        }
+    EXPECT_TRUE(std::all_of(hits.begin(), hits.end(), [](uint32_t h) { return h == 9; })) << grid;
+  }
+  // The poles: +z is the middle of the map, −z its corners (grid 2: +z touches all four bins'
+  // shared corner, so take directions just off the axes).
+  EXPECT_EQ(direction_bin({0.01f, 0.01f, 1.0f}, 2), 3u);
+  EXPECT_EQ(direction_bin({-0.01f, -0.01f, 1.0f}, 2), 0u);
+  EXPECT_EQ(direction_bin({0.01f, 0.01f, -1.0f}, 4), 15u);   // folds to the (+x, +y) corner
+  EXPECT_EQ(direction_bin({-0.01f, -0.01f, -1.0f}, 4), 0u);  // the (−x, −y) corner
+  EXPECT_EQ(direction_bin({1.0f, 0.01f, 0.0f}, 4), 11u);     // (+x, a little +y): last column, row 2
+  EXPECT_EQ(direction_bin(glm::vec3(0.0f), 8), 0u);
+  EXPECT_EQ(direction_bin(glm::vec3(NAN, 0.0f, 1.0f), 8), 0u);
+}
+
+TEST(DirectionBins, ToFrameInvertsTheLinearPartUpToAPositiveFactor) {
+  Random rng(5);
+  for (int k = 0; k < 50; ++k) {
+    const glm::vec3 axis = glm::normalize(glm::vec3(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5));
+    glm::mat4 m = glm::rotate(glm::mat4(1.0f), float(6.0 * rng.uniform()), axis);
+    m = glm::scale(m, glm::vec3(0.5f + float(rng.uniform()), 0.5f + float(rng.uniform()), 2.0f));
+    if (k % 2) m = glm::scale(m, glm::vec3(-1.0f, 1.0f, 1.0f));  // a mirror: det < 0
+    m[3] = glm::vec4(3.0f, -2.0f, 1.0f, 1.0f);                   // the translation plays no part
+    const glm::vec3 local = glm::normalize(glm::vec3(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5));
+    const glm::vec3 back = to_frame(m, glm::vec3(m * glm::vec4(local, 0.0f)));
+    EXPECT_GT(glm::dot(back, local), 0.0f);
+    EXPECT_NEAR(glm::length(glm::normalize(back) - local), 0.0f, 1e-5f) << k;
+  }
+  glm::mat4 flat(1.0f);
+  flat[2] = glm::vec4(0.0f);
+  EXPECT_EQ(to_frame(flat, {1.0f, 2.0f, 3.0f}), glm::vec3(0.0f));
+}
+
+// Per sphere: `value` in the bin of direction `local` of its frame.
+struct Side {
+  glm::vec3 local;
+  float value;
+};
+// A table of `grid`² offsets per sphere, all `rest` but one bin per sphere.
+std::vector<float> one_bin_table(uint32_t grid, const std::vector<Side>& sides, float rest) {
+  std::vector<float> t;
+  for (const Side& side : sides) {
+    std::vector<float> own(grid * grid, rest);
+    own[direction_bin(side.local, grid)] = side.value;
+    t.insert(t.end(), own.begin(), own.end());
+  }
+  return t;
+}
+
+TEST(SphereCollider, DirectionOffsetsUseTheSideThatFacesTheOtherSphere) {
+  // Unit spheres 3 apart on x: a gap of 1. Sphere 0 reaches 0.625 further towards +x of its
+  // frame, sphere 1 0.5 towards −x of its own; everywhere else both act 0.5 smaller. (Binary
+  // fractions: the sums are exact. An odd grid: the axes fall inside bins, not on their edges.)
+  SphereLayout l = two({{0, 0, 0}, 1.0f}, {{3, 0, 0}, 1.0f});
+  SphereCollider c = make_collider(l);
+  const uint32_t grid = 7;
+  const std::vector<uint32_t> slots = {0, 1};
+  const std::vector<glm::mat4> identity(2, glm::mat4(1.0f));
+  ASSERT_TRUE(c.set_direction_offsets(one_bin_table(grid, {{{1, 0, 0}, 0.625f}, {{-1, 0, 0}, 0.5f}}, -0.5f), grid, slots)
+                  .ok());
+  EXPECT_EQ(c.offsets()[0], 0.625f);  // the broad phase's bound: the largest bin
+  EXPECT_EQ(c.offset_grid(), grid);
+  const Query q = run(c, l.spheres, {.frames = identity});
+  ASSERT_EQ(q.contacts.size(), 1u);
+  EXPECT_EQ(q.contacts[0].depth, -1.0f);  // depth stays geometric
+  // 0.625 + 0.25 < 1: apart, unless a margin of 0.125 closes the gap exactly.
+  ASSERT_TRUE(c.set_direction_offsets(one_bin_table(grid, {{{1, 0, 0}, 0.625f}, {{-1, 0, 0}, 0.25f}}, -0.5f), grid, slots)
+                  .ok());
+  EXPECT_TRUE(run(c, l.spheres, {.frames = identity}).contacts.empty());
+  EXPECT_EQ(run(c, l.spheres, {.margin = 0.125f, .frames = identity}).contacts.size(), 1u);
+  // Sphere 0's frame turned 90° about z: its +x side now faces +y, so sphere 1 on +x meets its
+  // −y side (−0.5: apart), and sphere 1 moved to +y meets the 0.625 side with its own −y (−0.5):
+  // they reach 2.125.
+  ASSERT_TRUE(c.set_direction_offsets(one_bin_table(grid, {{{1, 0, 0}, 0.625f}, {{0, 1, 0}, 0.5f}}, -0.5f), grid, slots)
+                  .ok());
+  std::vector<glm::mat4> turned = identity;
+  turned[0] = glm::rotate(glm::mat4(1.0f), glm::radians(90.0f), glm::vec3(0, 0, 1));
+  EXPECT_TRUE(run(c, l.spheres, {.frames = turned}).contacts.empty());
+  EXPECT_EQ(run(c, l.spheres, {.frames = identity}).contacts.size(), 0u);  // 0.625 − 0.5 < 1 either way
+  l.spheres[1].center = {0, 2.125f, 0};
+  EXPECT_EQ(run(c, l.spheres, {.frames = turned}).contacts.size(), 1u);
+  EXPECT_TRUE(run(c, l.spheres, {.frames = identity}).contacts.empty());  // unturned: its −0.5 side
+  l.spheres[1].center = {0, 2.13f, 0};
+  EXPECT_TRUE(run(c, l.spheres, {.frames = turned}).contacts.empty());
+  // Scalar offsets again: the direction table is dropped.
+  ASSERT_TRUE(c.set_offsets(std::vector<float>{0.0f, 0.0f}).ok());
+  EXPECT_EQ(c.offset_grid(), 0u);
+  EXPECT_TRUE(run(c, l.spheres).contacts.empty());
+}
+
+TEST(SphereCollider, DirectionOffsetsMatchTheRuleByBruteForceInEveryBroadPhase) {
+  for (uint64_t seed : {1u, 2u, 3u}) {
+    const SphereLayout l = random_layout(300, Spread::kClustered, 40 + seed);
+    Random rng(seed);
+    const uint32_t grid = 4 + uint32_t(seed), bins = grid * grid, frames_n = 100;  // joints: below(100)
+    std::vector<float> table;
+    for (size_t i = 0; i < l.spheres.size(); ++i)
+      for (uint32_t b = 0; b < bins; ++b) table.push_back(float(rng.uniform() - 0.6) * 0.5f * l.spheres[i].radius);
+    std::vector<glm::mat4> frames;
+    for (uint32_t f = 0; f < frames_n; ++f) {
+      const glm::vec3 axis{rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5};
+      frames.push_back(glm::rotate(glm::mat4(1.0f), float(6.0 * rng.uniform()), glm::normalize(axis)));
+    }
+    // The rule by definition, over every allowed pair.
+    std::vector<std::pair<uint32_t, uint32_t>> expected;
+    const CollisionFilter f = humanoid_filter();
+    for (uint32_t a = 0; a < l.spheres.size(); ++a)
+      for (uint32_t b = a + 1; b < l.spheres.size(); ++b) {
+        if (!f.allows(l.regions[a], l.regions[b])) continue;
+        const glm::vec3 v = l.spheres[b].center - l.spheres[a].center;
+        const float oa = table[a * bins + direction_bin(to_frame(frames[l.joints[a]], v), grid)];
+        const float ob = table[b * bins + direction_bin(to_frame(frames[l.joints[b]], -v), grid)];
+        const float sum = (l.spheres[a].radius + oa) + (l.spheres[b].radius + ob);
+        if (sum >= 0.0f && glm::dot(v, v) <= sum * sum) expected.push_back({a, b});
+      }
+    ASSERT_GT(expected.size(), 20u);
+    std::vector<Query> results;
+    for (BroadPhase bp : {BroadPhase::kRegionBoxes, BroadPhase::kAllowedPairs, BroadPhase::kAllPairs}) {
+      SphereCollider c = make_collider(l, bp);
+      ASSERT_TRUE(c.set_direction_offsets(table, grid, l.joints).ok());
+      results.push_back(run(c, l.spheres, {.frames = frames}));
+      EXPECT_EQ(sorted_pairs(results.back().contacts), expected) << "seed " << seed << " broad phase " << int(bp);
+    }
+    for (const Query& r : results) {
+      ASSERT_EQ(r.contacts.size(), results[0].contacts.size());
+      for (size_t i = 0; i < r.contacts.size(); ++i) EXPECT_TRUE(same_bits(r.contacts[i], results[0].contacts[i]));
+    }
+  }
+}
+
+TEST(SphereCollider, RejectsBadDirectionOffsets) {
+  const SphereLayout l = two({{0, 0, 0}, 1.0f}, {{3, 0, 0}, 1.0f});
+  SphereCollider c = make_collider(l);
+  const std::vector<uint32_t> slots = {0, 2};
+  const std::vector<float> table(2 * 16, 0.0f);
+  EXPECT_FALSE(c.set_direction_offsets(table, 0, slots).ok());
+  EXPECT_FALSE(c.set_direction_offsets(std::vector<float>(2 * 17 * 17, 0.0f), kMaxOffsetGrid + 1, slots).ok());
+  EXPECT_FALSE(c.set_direction_offsets(table, 3, slots).ok());  // 9 bins, 16 offsets per sphere
+  EXPECT_FALSE(c.set_direction_offsets(table, 4, std::vector<uint32_t>{0}).ok());
+  std::vector<float> bad = table;
+  bad[5] = INFINITY;
+  const auto refused = c.set_direction_offsets(bad, 4, slots);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.message().find("offsets[5]"), std::string::npos) << refused.message();
+  ASSERT_TRUE(c.set_direction_offsets(table, 4, slots).ok());
+  std::vector<Contact> contacts(c.contact_bound());
+  std::vector<RegionPairContact> summary(c.region_pair_bound());
+  const std::vector<glm::mat4> two_frames(2, glm::mat4(1.0f)), three_frames(3, glm::mat4(1.0f));
+  const auto short_frames = c.collide_self(l.spheres, {.frames = two_frames}, contacts, summary);  // slot 2 needs 3
+  ASSERT_FALSE(short_frames.ok());
+  EXPECT_NE(short_frames.error().message.find("frames"), std::string::npos);
+  EXPECT_TRUE(c.collide_self(l.spheres, {.frames = three_frames}, contacts, summary).ok());
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 // matrices and options are refused with a message.
 #include "spherig/rig_instance.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -81,7 +82,7 @@ TEST(RigInstance, RigidModeGivesCharacterRefitsRigidSpheresBitForBit) {
 }
 
 // The rig's contact offsets applied (the default) against a SelfCollision calibrated on the
-// rest spheres (p90, as make_sphere_rig), and none against an uncalibrated one.
+// rest spheres (direction offsets, as make_sphere_rig), and none against an uncalibrated one.
 void expect_same_contacts(bool offsets) {
   const auto& f = humanoid_rig();
   ASSERT_TRUE(f.ok);
@@ -97,9 +98,15 @@ void expect_same_contacts(bool offsets) {
     auto refit = CharacterRefit::create(f.character, f.fit, CharacterRefitOptions{});
     ASSERT_TRUE(refit.ok()) << refit.error().message;
     ASSERT_TRUE(refit.value().update(nullptr, 0.0f));
-    auto calibrated = reference.value().calibrate(refit.value().spheres(), SurfaceOffset::kP90);
+    auto calibrated = reference.value().calibrate(refit.value().spheres(), SurfaceOffset::kDirection,
+                                                  refit.value().pose().skinning, refit.value().sphere_slots());
     ASSERT_TRUE(calibrated.ok()) << calibrated.error().message;
     ASSERT_EQ(calibrated.value(), f.rig.contact_offsets);
+    EXPECT_EQ(f.rig.contact_offset_grid, kContactOffsetGrid);
+    EXPECT_EQ(instance.collider().offset_grid(), kContactOffsetGrid);
+    // The rig's joints are the refit's skin slots: the frames of both sides are the same matrices.
+    EXPECT_TRUE(std::equal(f.rig.sphere_joints.begin(), f.rig.sphere_joints.end(),
+                           refit.value().sphere_slots().begin(), refit.value().sphere_slots().end()));
     bool any = false;
     for (float o : f.rig.contact_offsets) any = any || o != 0.0f;
     EXPECT_TRUE(any) << "every offset is 0: the offsets tested nothing";
@@ -112,7 +119,7 @@ void expect_same_contacts(bool offsets) {
     for (float t : frame_times(clip, 30.0)) {
       sample_pose(f.character, &clip, t, TimeWrap::kClamp, pose);
       ASSERT_TRUE(instance.update(pose.skinning));
-      ASSERT_TRUE(reference.value().query_spheres(instance.spheres()));
+      ASSERT_TRUE(reference.value().query_spheres(instance.spheres(), ContactMode::kDeepestPerRegionPair, pose.skinning));
       const auto want = reference.value().contacts();
       ASSERT_EQ(instance.contacts().size(), want.size()) << clip.name << " t=" << t;
       for (size_t i = 0; i < want.size(); ++i) {

@@ -1,8 +1,9 @@
 // SelfCollision on the default character: the filter leaves parent–child regions out, sphere
 // contact per pair equals a brute force over the frame's spheres, every frame of `clap` where the
-// exact mesh has the hands touching is a hand–hand sphere contact (issue 6), `walk` has no
-// hand–torso contact on either side, results repeat bit for bit, the sphere query allocates
-// nothing, and bad input is refused with a message.
+// exact mesh has the hands touching is a hand–hand sphere contact (issue 6), the default direction
+// offsets meet the accuracy goals on every clip, `walk` has no hand–torso contact on either side,
+// results repeat bit for bit, the sphere query allocates nothing, and bad input is refused with a
+// message.
 #include "spherig/self_collision.h"
 
 #include <algorithm>
@@ -131,6 +132,66 @@ TEST(SelfCollision, SphereContactPerPairEqualsBruteForceOverTheFrameSpheres) {
   EXPECT_GT(touching, 50u);  // the clips do contain contact
 }
 
+// The rest-pose spheres in model space, as the bench calibrates them, with the frames of the
+// direction offsets (the rest skinning matrices) and each sphere's slot in them.
+struct Rest {
+  std::vector<Sphere> spheres;
+  std::vector<glm::mat4> frames;
+  std::vector<uint32_t> slots;
+};
+Rest rest_pose(const Fitted& f, float diagonal) {
+  CharacterRefit refit = make_refit(f, diagonal);
+  EXPECT_TRUE(refit.update(nullptr, 0.0f).ok());
+  return {{refit.spheres().begin(), refit.spheres().end()},
+          refit.pose().skinning,
+          {refit.sphere_slots().begin(), refit.sphere_slots().end()}};
+}
+std::vector<Sphere> rest_spheres(const Fitted& f, float diagonal) { return rest_pose(f, diagonal).spheres; }
+
+TEST(SelfCollision, DirectionOffsetContactsEqualTheRuleByBruteForce) {
+  const Fitted& f = humanoid();
+  SelfCollision sc = make_collision(f);
+  const Rest rest = rest_pose(f, sc.diagonal());
+  auto table = sc.calibrate(rest.spheres, SurfaceOffset::kDirection, rest.frames, rest.slots);
+  ASSERT_TRUE(table.ok()) << table.error().message;
+  const uint32_t bins = kContactOffsetGrid * kContactOffsetGrid;
+  ASSERT_EQ(table.value().size(), rest.spheres.size() * bins);
+  CharacterRefit refit = make_refit(f, sc.diagonal());
+  uint32_t touching = 0;
+  for (const char* name : {"clap", "cross_arms"}) {
+    const Clip& clip = clip_named(f, name);
+    refit.reset();
+    for (float t : frame_times(clip)) {
+      ASSERT_TRUE(refit.update(&clip, t).ok());
+      const auto frames = refit.pose().skinning;
+      ASSERT_TRUE(sc.query_spheres(refit.spheres(), ContactMode::kDeepestPerRegionPair, frames).ok());
+      const auto s = refit.spheres();
+      for (size_t i = 0; i < sc.pairs().size(); ++i) {
+        const RegionPair& p = sc.pairs()[i];
+        bool any = false;
+        for (uint32_t a = 0; a < s.size() && !any; ++a)
+          for (uint32_t b = a + 1; b < s.size() && !any; ++b) {
+            if (!((f.sphere_region[a] == p.a && f.sphere_region[b] == p.b) ||
+                  (f.sphere_region[a] == p.b && f.sphere_region[b] == p.a)))
+              continue;
+            const glm::vec3 v = s[b].center - s[a].center;
+            const float oa = table.value()[a * bins + direction_bin(to_frame(frames[rest.slots[a]], v), kContactOffsetGrid)];
+            const float ob = table.value()[b * bins + direction_bin(to_frame(frames[rest.slots[b]], -v), kContactOffsetGrid)];
+            const float sum = (s[a].radius + oa) + (s[b].radius + ob);
+            any = sum >= 0.0f && glm::dot(v, v) <= sum * sum;
+          }
+        EXPECT_EQ(bool(sc.sphere_contact()[i]), any) << name << " t " << t << " pair " << p.a << ":" << p.b;
+        touching += any;
+      }
+    }
+  }
+  EXPECT_GT(touching, 50u);
+  // The frames are required, and must cover every slot.
+  EXPECT_FALSE(sc.query_spheres(refit.spheres()).ok());
+  EXPECT_FALSE(sc.calibrate(rest.spheres, SurfaceOffset::kDirection, rest.frames, {}).ok());
+  EXPECT_FALSE(sc.calibrate(rest.spheres, SurfaceOffset::kDirection, std::span(rest.frames).first(1), rest.slots).ok());
+}
+
 TEST(SelfCollision, EveryClapFrameWhereTheHandsTouchIsAHandHandSphereContact) {
   const Fitted& f = humanoid();
   SelfCollision sc = make_collision(f);
@@ -147,13 +208,6 @@ TEST(SelfCollision, EveryClapFrameWhereTheHandsTouchIsAHandHandSphereContact) {
                                             << sc.exact()[hands].min_distance << ") but not as spheres";
   }
   EXPECT_GE(exact_frames, 2u);  // two claps
-}
-
-// The rest-pose spheres in model space, as the bench calibrates them.
-std::vector<Sphere> rest_spheres(const Fitted& f, float diagonal) {
-  CharacterRefit refit = make_refit(f, diagonal);
-  EXPECT_TRUE(refit.update(nullptr, 0.0f).ok());
-  return {refit.spheres().begin(), refit.spheres().end()};
 }
 
 TEST(SelfCollision, CalibratedOffsetsShrinkSpheresByTheirOverhang) {
@@ -204,6 +258,63 @@ TEST(SelfCollision, CalibratedSpheresStillReportEveryClapHandMeeting) {
   }
   EXPECT_GE(exact_frames, 2u);
   EXPECT_GE(items.precision(), 0.9);  // measured 1.0 (docs/self_collision.md)
+}
+
+TEST(SelfCollision, DirectionOffsetsShrinkSpheresOnlyWhereTheyPokeOut) {
+  const Fitted& f = humanoid();
+  SelfCollision sc = make_collision(f);
+  Rest rest = rest_pose(f, sc.diagonal());
+  const float half_tau = 0.5f * sc.threshold(), d = sc.diagonal();
+  const uint32_t bins = kContactOffsetGrid * kContactOffsetGrid;
+  const std::vector<float> table =
+      sc.calibrate(rest.spheres, SurfaceOffset::kDirection, rest.frames, rest.slots).value();
+  uint32_t one_sided = 0;
+  for (size_t i = 0; i < rest.spheres.size(); ++i) {
+    const auto own = std::span(table).subspan(i * bins, bins);
+    const float lo = *std::min_element(own.begin(), own.end()), hi = *std::max_element(own.begin(), own.end());
+    EXPECT_EQ(sc.offsets()[i], hi) << i;  // the collider's broad bound
+    one_sided += lo < half_tau && hi > half_tau;  // pokes out on one side, short of the surface on another
+  }
+  EXPECT_GT(one_sided, rest.spheres.size() / 2);
+  // A sphere moved 10 D away from the body: in every direction the mesh is 9–11 D away.
+  rest.spheres[0].center += glm::vec3(10.0f * d, 0.0f, 0.0f);
+  const std::vector<float> far = sc.calibrate(rest.spheres, SurfaceOffset::kDirection, rest.frames, rest.slots).value();
+  for (uint32_t b = 0; b < bins; ++b) {
+    EXPECT_LT(far[b], half_tau - 9.0f * d + rest.spheres[0].radius) << b;
+    EXPECT_GT(far[b], half_tau - 11.0f * d - rest.spheres[0].radius) << b;
+  }
+}
+
+TEST(SelfCollision, DirectionOffsetsMeetTheAccuracyGoalsOnEveryClip) {
+  // Issue 6 on the default character, 30 fps, default settings (as spherig bench
+  // self-collision): precision >= 0.9 and recall >= 0.95 over all clips, and every clap frame
+  // where the hands meet on the mesh is a hand–hand sphere contact.
+  const Fitted& f = humanoid();
+  SelfCollision sc = make_collision(f);
+  const Rest rest = rest_pose(f, sc.diagonal());
+  ASSERT_TRUE(sc.calibrate(rest.spheres, SurfaceOffset::kDirection, rest.frames, rest.slots).ok());
+  CharacterRefit refit = make_refit(f, sc.diagonal());
+  const int hands = pair_index(sc, region_id(f, "left_hand"), region_id(f, "right_hand"));
+  ASSERT_GE(hands, 0);
+  ItemCounts items;
+  uint32_t hand_frames = 0;
+  for (const Clip& clip : f.character.clips) {
+    refit.reset();
+    for (float t : frame_times(clip)) {
+      ASSERT_TRUE(refit.update(&clip, t).ok());
+      ASSERT_TRUE(sc.query_spheres(refit.spheres(), ContactMode::kDeepestPerRegionPair, refit.pose().skinning).ok());
+      ASSERT_TRUE(sc.pose_mesh(refit.pose().skinning).ok());
+      ASSERT_TRUE(sc.query_exact(ExactContactMode::kFirst).ok());
+      items.add(sc.count_items());
+      if (clip.name != "clap" || !sc.exact()[hands].contact) continue;
+      ++hand_frames;
+      EXPECT_TRUE(sc.sphere_contact()[hands]) << "clap t " << t;
+    }
+  }
+  EXPECT_GE(hand_frames, 2u);
+  EXPECT_GT(items.tp + items.fn, 200u);  // the clips do contain contact
+  EXPECT_GE(items.precision(), 0.9) << "tp " << items.tp << " fp " << items.fp << " fn " << items.fn;
+  EXPECT_GE(items.recall(), 0.95) << "tp " << items.tp << " fp " << items.fp << " fn " << items.fn;
 }
 
 TEST(SelfCollision, WalkHasNoHandTorsoContactOnEitherSide) {

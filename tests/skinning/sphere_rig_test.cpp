@@ -9,6 +9,7 @@
 
 #include "rig_fixture.h"
 #include "spherig/byte_stream.h"
+#include "spherig/self_collision.h"
 #include "spherig/sphere_file.h"
 #include "support/scratch_dir.h"
 
@@ -58,8 +59,17 @@ TEST(SphereRig, FileRoundTripsBitForBit) {
   EXPECT_EQ(serialize_binding(back.value().binding), serialize_binding(f.rig.binding));
   EXPECT_EQ(back.value().joint_names, f.rig.joint_names);
   EXPECT_EQ(back.value().region_parents, f.rig.region_parents);
-  ASSERT_EQ(f.rig.contact_offsets.size(), f.rig.sphere_count());
+  ASSERT_EQ(f.rig.contact_offsets.size(), f.rig.sphere_count() * kContactOffsetGrid * kContactOffsetGrid);
   EXPECT_EQ(back.value().contact_offsets, f.rig.contact_offsets);
+  EXPECT_EQ(back.value().contact_offset_grid, kContactOffsetGrid);
+  // Scalar offsets (grid 0, one per sphere) round-trip too.
+  SphereRig scalar = f.rig;
+  scalar.contact_offset_grid = 0;
+  scalar.contact_offsets.assign(f.rig.sphere_count(), 0.25f);
+  auto scalar_back = deserialize_rig(serialize_rig(scalar));
+  ASSERT_TRUE(scalar_back.ok()) << scalar_back.error().message;
+  EXPECT_EQ(scalar_back.value().contact_offset_grid, 0u);
+  EXPECT_EQ(scalar_back.value().contact_offsets, scalar.contact_offsets);
   // A rig without offsets (hand-made) round-trips too.
   SphereRig bare = f.rig;
   bare.contact_offsets.clear();
@@ -130,11 +140,13 @@ TEST(SphereRig, RejectsBadMagicAndVersion) {
   version[4] = 99;
   reseal(version);
   EXPECT_NE(deserialize_rig(version).error().message.find("version 99"), std::string::npos);
-  // Version 1 (before the contact offsets) says what to do.
-  version[4] = 1;
-  reseal(version);
-  EXPECT_NE(deserialize_rig(version).error().message.find("re-run spherig fit"), std::string::npos)
-      << deserialize_rig(version).error().message;
+  // Versions 1 (before the contact offsets) and 2 (scalar offsets, no grid) say what to do.
+  for (uint8_t old : {1, 2}) {
+    version[4] = old;
+    reseal(version);
+    EXPECT_NE(deserialize_rig(version).error().message.find("re-run spherig fit"), std::string::npos)
+        << deserialize_rig(version).error().message;
+  }
 }
 
 TEST(SphereRig, RejectsHugeCountsWithAValidChecksum) {
@@ -197,6 +209,11 @@ TEST(SphereRig, ValidateNamesEachProblem) {
   rig = f.rig;
   rig.contact_offsets.pop_back();
   expect(rig, "contact offsets for");
+  rig = f.rig;
+  rig.contact_offset_grid = 8;  // 64 bins: the 256 per sphere no longer fit
+  expect(rig, "contact offsets for");
+  rig.contact_offset_grid = kMaxOffsetGrid + 1;
+  expect(rig, "contact offset grid");
 }
 
 }  // namespace

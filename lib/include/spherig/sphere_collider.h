@@ -16,6 +16,9 @@
 #include <span>
 #include <vector>
 
+#include <glm/mat4x4.hpp>
+#include <glm/vec3.hpp>
+
 #include "spherig/collision_filter.h"
 #include "spherig/contact.h"
 #include "spherig/result.h"
@@ -44,7 +47,23 @@ enum class ContactMode : uint8_t {
 struct ContactQuery {
   ContactMode mode = ContactMode::kAll;
   float margin = 0.0f;  // >= 0, model units: pairs with a gap <= margin count (depth >= -margin)
+  // With direction offsets (set_direction_offsets): this frame's frame matrices, indexed by the
+  // spheres' frame slots (e.g. the skinning matrices of the spheres' joints); ignored otherwise.
+  std::span<const glm::mat4> frames = {};
 };
+
+// Direction offsets: per sphere, one offset per bin of an octahedral map of the unit sphere
+// (Engelhardt & Dachsbacher, "Octahedron environment maps", VMV 2008) cut into grid × grid
+// square bins, in a frame that turns with the sphere. Octahedral: one division per lookup, no
+// trigonometry, bins of comparable solid angle.
+inline constexpr uint32_t kMaxOffsetGrid = 16;
+// Bin in [0, grid²) of direction v (any length; the zero or a non-finite vector: bin 0).
+uint32_t direction_bin(const glm::vec3& v, uint32_t grid);
+// The unit direction at (u, v) in [0, 1]² of `bin` (0.5, 0.5: its centre); bin < grid².
+glm::vec3 bin_direction(uint32_t bin, uint32_t grid, float u, float v);
+// Model-space direction v in the frame of m's 3×3 part: m⁻¹ v up to a positive factor (by
+// cofactors, no division); 0 when that part is singular (or not finite).
+glm::vec3 to_frame(const glm::mat4& m, const glm::vec3& v);
 
 // How much a query found and wrote.
 struct ContactCounts {
@@ -84,15 +103,27 @@ class SphereCollider {
   // stands for). Contact.depth stays the geometric r_a + r_b - |c_b - c_a|. World queries ignore
   // offsets. Errors: wrong count, a non-finite offset.
   Status set_offsets(std::span<const float> offsets);
+  // Per sphere, the largest offset (with direction offsets: over its bins).
   std::span<const float> offsets() const { return offsets_; }
 
+  // Direction offsets instead (replacing set_offsets'): sphere i has table[i·grid² + bin] in
+  // direction bin `bin` (direction_bin) of its frame, frames[frame_slots[i]] of the query
+  // (to_frame), and self spheres a, b are in contact iff, with u = c_b − c_a,
+  // |u| <= r_a + r_b + o_a(bin of u in a's frame) + o_b(bin of −u in b's frame) + margin: each
+  // sphere acts with the offset of the side that faces the other. Errors: grid 0 or above
+  // kMaxOffsetGrid, a wrong table or slot count, a non-finite offset.
+  Status set_direction_offsets(std::span<const float> table, uint32_t grid, std::span<const uint32_t> frame_slots);
+  uint32_t offset_grid() const { return grid_; }  // 0: scalar offsets
+  std::span<const float> direction_offsets() const { return table_; }
+
   // Self contacts of this frame's spheres (sphere_count() entries, same order as at create).
-  // Contact rule: the offsets above (contact iff depth >= -(margin + o_a + o_b)).
+  // Contact rule: the offsets above (contact iff depth >= -(margin + o_a + o_b)); with direction
+  // offsets query.frames must hold every frame slot.
   // Writes contacts (size contact_bound() for all of them; a shorter span keeps the first in
   // kAll order) and the per-region-pair summary (size region_pair_bound(); a shorter span keeps the
   // first pairs) in (region_a, region_b) order; the summary always counts every contact.
-  // Fails on a wrong sphere count, a non-finite centre, a negative or non-finite radius, or a
-  // negative or non-finite margin.
+  // Fails on a wrong sphere count, a non-finite centre, a negative or non-finite radius, a
+  // negative or non-finite margin, or too few frames.
   Result<ContactCounts> collide_self(std::span<const Sphere> spheres, const ContactQuery& query,
                                      std::span<Contact> contacts, std::span<RegionPairContact> summary);
 
@@ -119,6 +150,8 @@ class SphereCollider {
     uint32_t a0, a1, b0, b1;
   };
   struct Sink;  // what a self query writes (sphere_collider.cpp)
+  // Spheres a < b in contact under the direction offsets (the reference and the sweep's last test).
+  bool touch_directional(uint32_t a, uint32_t b, const Sink& sink) const;
   // Tests every sphere of slot's lower region (with kRegionBoxes: those whose box meets the
   // other region's box) against every sphere of the higher one; false when a kAny query stops.
   bool sweep(uint32_t slot, bool cull, Sink& sink);
@@ -130,6 +163,10 @@ class SphereCollider {
   BroadPhase broad_phase_ = BroadPhase::kRegionBoxes;
   std::vector<uint32_t> regions_, joints_;
   std::vector<float> offsets_;
+  uint32_t grid_ = 0;                 // direction offsets: bins per side (0: none)
+  std::vector<float> table_;          // sphere × grid² offsets
+  std::vector<uint32_t> frame_slots_;  // per sphere
+  uint32_t frame_bound_ = 0;           // 1 + the largest frame slot
   std::vector<uint32_t> pair_slot_;     // region × region -> summary slot, kNoId if not tested
   std::vector<RegionPair> pair_regions_;  // per slot, in (a, b) order
   std::vector<SlotRange> slot_ranges_;    // per slot

@@ -48,7 +48,17 @@ enum class SurfaceOffset : uint8_t {
   kMean,  // e = mean s: the sphere's average radial error
   kP90,   // e = 90th percentile of s: its overhang but for the worst tenth of the probes
   kMax,   // e = max s: its overhang
+  // Direction offsets (SphereCollider::set_direction_offsets): in each of kContactOffsetGrid²
+  // bins of directions in the sphere's frame, e = the largest s of the bin's exposed probes
+  // (kBinSamples² per bin, spread over it): a sphere acts smaller only on the side where it
+  // pokes out, by its worst overhang on that side. Bins with no exposed probe take the kP90
+  // rule of the whole sphere. The default (docs/self_collision.md: grids and samples tried).
+  kDirection,
 };
+// Direction offsets: bins per side of the octahedral map (16: 256 bins, about 13° across),
+// probes per side of a bin.
+inline constexpr uint32_t kContactOffsetGrid = 16;
+inline constexpr uint32_t kBinSamples = 4;
 
 struct SelfCollisionOptions {
   uint32_t hops = kDefaultFilterHops;  // region-tree hops excluded (collision_filter.h)
@@ -94,14 +104,21 @@ class SelfCollision {
   // Per-sphere contact offsets from the rest-pose spheres (model space, create's sphere order)
   // against the rest-pose mesh, so that a sphere pair counts as a contact when the surfaces
   // the spheres stand for come within τ (SurfaceOffset). Call once, before the queries.
-  // Returns the offsets (model units). Errors: wrong count, a bad sphere, Embree failures.
-  Result<std::vector<float>> calibrate(std::span<const Sphere> rest_spheres, SurfaceOffset method);
+  // kDirection also needs the rest pose's frames (e.g. its skinning matrices) and each sphere's
+  // frame slot in them (e.g. CharacterRefit::sphere_slots); the queries then need this frame's.
+  // Returns the offsets (model units; kDirection: sphere × kContactOffsetGrid² bins). Errors:
+  // wrong count, a bad sphere, a frame slot out of range, Embree failures.
+  Result<std::vector<float>> calibrate(std::span<const Sphere> rest_spheres, SurfaceOffset method,
+                                       std::span<const glm::mat4> rest_frames = {},
+                                       std::span<const uint32_t> frame_slots = {});
 
   // Sphere contacts of this frame's spheres (sphere_count entries, create's order). Fills
   // contacts() (kDeepestPerRegionPair: the deepest contact of each touching pair, all a region
-  // pair item needs; kAll: every sphere contact), summary() and sphere_contact(). Errors: kAny,
-  // those of SphereCollider::collide_self.
-  Status query_spheres(std::span<const Sphere> spheres, ContactMode mode = ContactMode::kDeepestPerRegionPair);
+  // pair item needs; kAll: every sphere contact), summary() and sphere_contact(). `frames`:
+  // this frame's, as given to calibrate (kDirection only). Errors: kAny, those of
+  // SphereCollider::collide_self.
+  Status query_spheres(std::span<const Sphere> spheres, ContactMode mode = ContactMode::kDeepestPerRegionPair,
+                       std::span<const glm::mat4> frames = {});
   // Full-mesh LBS with `skinning` (one matrix per character slot) and the BVH refit of every
   // region. Errors: a wrong matrix count, a non-finite skinned position.
   Status pose_mesh(std::span<const glm::mat4> skinning);

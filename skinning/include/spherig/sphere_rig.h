@@ -48,11 +48,14 @@ struct SphereRig {
   std::vector<uint32_t> sphere_joints;   // per sphere, < joint_names.size(): the joint it follows
                                          // in rigid mode, and the joint id in its contacts
   float diagonal = 0.0f;  // D of the bind mesh (model units, > 0): the unit of relative margins
-  // Per sphere (or empty: none), model units, finite, any sign: the contact offsets of the rest
-  // fit (SphereCollider::set_offsets; SelfCollision::calibrate with SurfaceOffset::kP90, made by
-  // make_sphere_rig), so that two spheres touch when the surfaces they stand for come within
-  // 0.5 % of D. RigInstance applies them unless RigOptions::offsets is false.
+  // The contact offsets of the rest fit (model units, finite, any sign; empty: none), so that two
+  // spheres touch when the surfaces they stand for come within 0.5 % of D. Grid 0: one per
+  // sphere (SphereCollider::set_offsets); grid g > 0: g² per sphere, direction offsets in the
+  // frame of the sphere's joint's skinning matrix (set_direction_offsets; make_sphere_rig:
+  // SelfCollision::calibrate with SurfaceOffset::kDirection). RigInstance applies them unless
+  // RigOptions::offsets is false.
   std::vector<float> contact_offsets;
+  uint32_t contact_offset_grid = 0;  // <= kMaxOffsetGrid
 
   uint32_t joint_count() const { return uint32_t(joint_names.size()); }
   uint32_t sphere_count() const { return binding.sphere_count(); }
@@ -63,14 +66,14 @@ struct SphereRig {
 // one bind position and K influences per bound vertex (K 4 or 8), joint ids < joint_count(),
 // weights finite and >= 0, one inverse bind per joint (finite), region parents in range and
 // acyclic, per-sphere regions and joints in range, diagonal finite and > 0, contact offsets
-// empty or one per sphere, finite.
+// empty or one per sphere and bin (grid² bins, 1 for grid 0), finite, grid <= kMaxOffsetGrid.
 Status validate_rig(const SphereRig& rig);
 
 // Binary form (.sphr): "SPHR", kRigFormatVersion, the arrays above, the binding as its SPHB
 // blob (serialize_binding), little-endian (byte_stream.h), then an FNV-1a 64 checksum of
-// everything before. Version 2 added the contact offsets; a version 1 file is refused with a
-// message to re-run spherig fit.
-inline constexpr uint32_t kRigFormatVersion = 2;
+// everything before. Version 2 added the contact offsets, version 3 their direction grid; an
+// older file is refused with a message to re-run spherig fit.
+inline constexpr uint32_t kRigFormatVersion = 3;
 std::vector<uint8_t> serialize_rig(const SphereRig& rig);
 // Reads serialize_rig's output; safe for untrusted bytes. Rejects a wrong magic or version, a
 // truncated file or trailing bytes, a checksum mismatch and an invalid rig, saying which.
