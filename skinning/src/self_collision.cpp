@@ -198,11 +198,12 @@ Result<std::vector<float>> SelfCollision::calibrate(std::span<const Sphere> rest
         continue;
       }
       // Per bin, the largest surface offset of its exposed probes (an overlap at rest included):
-      // the side of the sphere that faces a contact in that direction. Bins with no exposed
-      // probe (inside the region's other spheres) keep the sphere's own rule above.
+      // the side of the sphere that faces a contact in that direction, but no more than the
+      // sphere's own rule above (its worst tenth of probes are outliers there as here). Bins
+      // with no exposed probe (inside the region's other spheres) keep that rule.
       bin_e.assign(bins, -INFINITY);
       for (size_t k = 0; k < probes.size(); ++k) bin_e[probe_bin[k]] = std::max(bin_e[probe_bin[k]], signed_offset[k]);
-      for (uint32_t b = 0; b < bins; ++b) offsets[i * bins + b] = 0.5f * threshold_ - (bin_e[b] == -INFINITY ? e : bin_e[b]);
+      for (uint32_t b = 0; b < bins; ++b) offsets[i * bins + b] = 0.5f * threshold_ - (bin_e[b] == -INFINITY ? e : std::min(bin_e[b], e));
     }
   }
   Status st = directional ? collider_.set_direction_offsets(offsets, grid, frame_slots) : collider_.set_offsets(offsets);

@@ -50,9 +50,10 @@ enum class SurfaceOffset : uint8_t {
   kMax,   // e = max s: its overhang
   // Direction offsets (SphereCollider::set_direction_offsets): in each of kContactOffsetGrid²
   // bins of directions in the sphere's frame, e = the largest s of the bin's exposed probes
-  // (kBinSamples² per bin, spread over it): a sphere acts smaller only on the side where it
-  // pokes out, by its worst overhang on that side. Bins with no exposed probe take the kP90
-  // rule of the whole sphere. The default (docs/self_collision.md: grids and samples tried).
+  // (kBinSamples² per bin, spread over it), at most the kP90 e of the whole sphere (over all
+  // its probes): a sphere acts smaller only on the side where it pokes out, by its worst
+  // overhang on that side, never more than kP90 would make it. Bins with no exposed probe take
+  // that kP90 e. The default (docs/self_collision.md: grids and samples tried).
   kDirection,
 };
 // Direction offsets: bins per side of the octahedral map (16: 256 bins, about 13° across),
