@@ -54,8 +54,8 @@ struct ContactQuery {
 
 // Direction offsets: per sphere, one offset per bin of an octahedral map of the unit sphere
 // (Engelhardt & Dachsbacher, "Octahedron environment maps", VMV 2008) cut into grid × grid
-// square bins, in a frame that turns with the sphere. Octahedral: one division per lookup, no
-// trigonometry, bins of comparable solid angle.
+// square bins, in a frame that turns with the sphere. Octahedral: a lookup is two divisions,
+// no trigonometry; bins of comparable solid angle.
 inline constexpr uint32_t kMaxOffsetGrid = 16;
 // Bin in [0, grid²) of direction v (any length; the zero or a non-finite vector: bin 0).
 uint32_t direction_bin(const glm::vec3& v, uint32_t grid);

@@ -100,7 +100,7 @@ class SelfCollision {
   float diagonal() const { return diagonal_; }    // D of the rest pose (model units)
   float threshold() const { return threshold_; }  // τ in model units
   float margin() const { return margin_; }        // sphere margin in model units
-  std::span<const float> offsets() const { return collider_.offsets(); }  // from calibrate(); 0 before
+  std::span<const float> offsets() const { return collider_.offsets(); }  // per sphere (largest bin); 0 before calibrate
 
   // Per-sphere contact offsets from the rest-pose spheres (model space, create's sphere order)
   // against the rest-pose mesh, so that a sphere pair counts as a contact when the surfaces
