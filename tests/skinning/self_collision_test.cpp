@@ -371,6 +371,17 @@ TEST(SelfCollision, SphereQueryAllocatesNothing) {
   for (int i = 0; i < 10; ++i) ok = sc.query_spheres(refit.spheres()).ok() && ok;
   EXPECT_EQ(test::allocation_count(), before);
   EXPECT_TRUE(ok);
+  // With direction offsets too, mid hands_on_hips (hands on the torso: contacts to look up).
+  const Rest rest = rest_pose(f, sc.diagonal());
+  ASSERT_TRUE(sc.calibrate(rest.spheres, SurfaceOffset::kDirection, rest.frames, rest.slots).ok());
+  const Clip& hips = clip_named(f, "hands_on_hips");
+  ASSERT_TRUE(refit.update(&hips, hips.start + 0.5f * hips.duration).ok());
+  ASSERT_TRUE(sc.query_spheres(refit.spheres(), ContactMode::kAll, refit.pose().skinning).ok());
+  ASSERT_GT(sc.contacts().size(), 0u);
+  const uint64_t calibrated = test::allocation_count();
+  for (int i = 0; i < 10; ++i) ok = sc.query_spheres(refit.spheres(), ContactMode::kAll, refit.pose().skinning).ok() && ok;
+  EXPECT_EQ(test::allocation_count(), calibrated);
+  EXPECT_TRUE(ok);
 }
 
 TEST(SelfCollision, CountsItemsOverEveryTestedPair) {
