@@ -1,8 +1,8 @@
 // The spheres of a character for the play, picture and export commands: loaded from spherig
 // fit's files or fitted now, with each sphere's region (an index into the character's regions)
 // and, for the commands that colour contacts, a self-collision query over them with the default
-// filter and the rest fit's contact offsets (--offsets none|mean|p90|max, as spherig bench; p90
-// by default, as the runtime rig).
+// filter and the rest fit's contact offsets (--offsets none|mean|p90|max|direction, as spherig
+// bench; direction by default, as the runtime rig).
 #pragma once
 
 #include <optional>
@@ -38,13 +38,15 @@ Result<CharacterSpheres> character_spheres(const Character& character, const std
 // (rig_contact_offsets, character_rig.h). Errors name the character.
 Status add_self_collider(const Character& character, CharacterSpheres& s, SurfaceOffset offsets);
 
-// --offsets VALUE: none, mean, p90 or max. Errors name the option.
+// --offsets VALUE: none, mean, p90, max or direction. Errors name the option.
 Result<SurfaceOffset> parse_offsets(const std::string& value);
-// Registers --offsets (default p90) into `value`.
+// Registers --offsets (default: what `value` holds) into `value`.
 void add_offsets_option(CLI::App& cmd, std::string& value);
 
-// Per sphere 1 when in self-contact with another sphere this frame (flags.size() == spheres).
-Status contact_flags(CharacterSpheres& s, std::span<const Sphere> spheres, std::vector<Contact>& scratch,
-                     std::vector<RegionPairContact>& summary, std::span<uint8_t> flags);
+// Per sphere 1 when in self-contact with another sphere this frame (flags.size() == spheres);
+// `skinning`: this frame's skinning matrices (CharacterRefit::pose), the frames of direction
+// offsets.
+Status contact_flags(CharacterSpheres& s, std::span<const Sphere> spheres, std::span<const glm::mat4> skinning,
+                     std::vector<Contact>& scratch, std::vector<RegionPairContact>& summary, std::span<uint8_t> flags);
 
 }  // namespace spherig::cli
