@@ -64,7 +64,7 @@ INSTANTIATE_TEST_SUITE_P(EveryContactAndReduced, SphereBindingOptions,
 
 TEST(SphereBinding, ReducedBindingKeepsFewSpreadPointsSnappedToCorners) {
   const auto ch = test::bound_character(40, 20, 11);
-  const BindOptions options;  // the default: 3 per level sphere, 2 per gap sphere, snapped
+  const BindOptions options;  // the default: 6 per level sphere, 2 per gap sphere, snapped
   const auto b = bind_spheres(ch.mesh, ch.set, options).value();
   const auto every = bind_spheres(ch.mesh, ch.set, kEveryContact).value();
   EXPECT_LT(b.vertices.size() * 2, every.vertices.size());

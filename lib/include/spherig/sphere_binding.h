@@ -79,9 +79,8 @@ struct SphereBinding {
 // sampling. The rest sphere is still reproduced at the bind pose (the margin holds what the
 // left-out points needed there); under deformation only the kept points are guaranteed inside.
 struct BindOptions {
-  uint32_t level_points = 3;     // most points kept per level sphere; 0 = all its contacts
-                                 // (6 until session 3, 4 until session 4: 3 keeps the play goals
-                                 // on the humanoid, see docs/refit.md)
+  uint32_t level_points = 4;     // most points kept per level sphere; 0 = all its contacts
+                                 // (6 until session 3: 4 keeps the play goals, see docs/refit.md)
   uint32_t gap_points = 2;       // most per gap sphere (the touched sample first); 0 = all
   bool snap_to_vertices = true;  // kept points after the first are bound to the corner of
                                  // their triangle with the largest barycentric weight (one
