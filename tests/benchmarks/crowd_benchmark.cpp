@@ -72,7 +72,10 @@ class LegacyInstance {
     out.rig_ = &rig;
     auto filter = CollisionFilter::create(rig.region_parents, CollisionFilterSettings{});
     out.collider_ = SphereCollider::create(rig.sphere_regions, rig.sphere_joints, std::move(filter).value()).value();
-    if (!rig.contact_offsets.empty()) (void)out.collider_.set_offsets(rig.contact_offsets);
+    if (rig.contact_offset_grid)  // a copy of the direction table per character, as before it was shared
+      (void)out.collider_.set_direction_offsets(rig.contact_offsets, rig.contact_offset_grid, rig.sphere_joints);
+    else if (!rig.contact_offsets.empty())
+      (void)out.collider_.set_offsets(rig.contact_offsets);
     const SphereBinding& b = rig.binding;
     out.matrices_.assign(rig.joint_count(), glm::mat4(1.0f));
     out.skinned_.resize(b.vertices.size());
@@ -101,6 +104,7 @@ class LegacyInstance {
     if (Status s = refit_spheres(rig.binding, skinned_, state, spheres_); !s) return s;
     ContactQuery query;
     query.mode = ContactMode::kDeepestPerRegionPair;
+    query.frames = matrices_;  // skinning matrices: the frames of direction offsets
     auto counts = collider_.collide_self(spheres_, query, contacts_, summary_);
     if (!counts) return Error{counts.error().message};
     counts_ = counts.value();

@@ -2,9 +2,9 @@
 // (issue 5 goals): closed-form refit of all spheres (subset LBS + refit) / full LBS, goal <= 0.1;
 // Ceres-refined update / full LBS, goal <= 5; rigid baseline / closed form, for scale. All in one
 // run, single thread, on data/humanoid.glb, CesiumMan and BrainStem (the biggest mesh in
-// ../shared/data, a robot). The spheres are fitted as `spherig fit` does by default: a budget of
-// 128 spheres (or one per region when there are more regions); the unbudgeted fit of the
-// library defaults is measured beside it. Every update cycles through 30 frames of the first
+// ../shared/data, a robot). The spheres are fitted with the default options, as `spherig fit`
+// does: a budget of 128 spheres (or one per region when there are more regions); the
+// unbudgeted fit (max_spheres = 0) is measured beside it. Every update cycles through 30 frames of the first
 // clip (skinning matrices precomputed), so pose sampling is in neither side. Ratios use the
 // fastest repetition of each benchmark (--benchmark_repetitions=N; the machine is shared).
 #include <algorithm>
@@ -28,7 +28,6 @@ namespace {
 using namespace spherig;
 
 constexpr uint32_t kFrames = 30;
-constexpr uint32_t kBudget = 128;  // examples/spherig/fit_options.h kDefaultMaxSpheres
 
 // One runtime of a fit and a binding.
 struct Variant {
@@ -87,13 +86,12 @@ Fixture& fixture(const std::string& name) {
   auto c = load_character(files().at(name));
   if (!c) return f.problem = c.error().message, f;
   f.character = std::move(c).value();
-  CharacterFitOptions budgeted;
-  auto plan = plan_character_fit(f.character, budgeted);
-  if (!plan) return f.problem = plan.error().message, f;
-  f.budget = budgeted.body.max_spheres = std::max(kBudget, uint32_t(plan.value().specs.size()));
-  auto fit = fit_character(f.character, budgeted);
+  auto fit = fit_character(f.character, CharacterFitOptions{});
   if (!fit) return f.problem = fit.error().message, f;
-  auto unbudgeted = fit_character(f.character, CharacterFitOptions{});
+  f.budget = fit.value().body.max_spheres;
+  CharacterFitOptions no_budget;
+  no_budget.body.max_spheres = 0;
+  auto unbudgeted = fit_character(f.character, no_budget);
   if (!unbudgeted) return f.problem = unbudgeted.error().message, f;
   Pose pose = make_pose(f.character);
   const Clip* clip = f.character.clips.empty() ? nullptr : &f.character.clips[0];
@@ -211,12 +209,17 @@ class RatioReporter : public benchmark::ConsoleReporter {
       std::printf("  closed / full LBS = %.3f (goal <= 0.1)   ceres / full LBS = %.2f (goal <= 5)   rigid / closed = %.3f"
                   "   closed / packed full LBS = %.3f\n",
                   closed / lbs, ceres / lbs, rigid / closed, closed / packed);
-      std::printf("  4 points per level sphere (default until session 4): %s: closed %.2f = %.3f of full LBS\n",
-                  describe(Kind::kFourPoints).c_str(), four, four / lbs);
-      std::printf("  every contact (session 1): %s: closed %.1f = %.3f of full LBS\n", describe(Kind::kEveryContact).c_str(),
-                  all, all / lbs);
-      std::printf("  no budget (library default): %s: closed %.2f = %.3f, ceres %.1f = %.2f of full LBS\n",
-                  describe(Kind::kClosedUnbudgeted).c_str(), free_closed, free_closed / lbs, free_ceres, free_ceres / lbs);
+      // Variants left out by --benchmark_filter are not printed.
+      if (four > 0)
+        std::printf("  4 points per level sphere (default until session 4): %s: closed %.2f = %.3f of full LBS\n",
+                    describe(Kind::kFourPoints).c_str(), four, four / lbs);
+      if (all > 0)
+        std::printf("  every contact (session 1): %s: closed %.1f = %.3f of full LBS\n",
+                    describe(Kind::kEveryContact).c_str(), all, all / lbs);
+      if (free_closed > 0 && free_ceres > 0)
+        std::printf("  no budget: %s: closed %.2f = %.3f, ceres %.1f = %.2f of full LBS\n",
+                    describe(Kind::kClosedUnbudgeted).c_str(), free_closed, free_closed / lbs, free_ceres,
+                    free_ceres / lbs);
     }
   }
 
