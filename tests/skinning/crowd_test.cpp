@@ -151,14 +151,20 @@ TEST(CrowdUpdater, ACrowdOfEveryModeGivesTheSequentialBitsAndUntruncatedContacts
     });
     ASSERT_TRUE(s.ok()) << s.message();
     expect_same(sequential, two);
-    for (const RigInstance& r : two) {
+    for (size_t i = 0; i < two.size(); ++i) {
+      const RigInstance& r = two[i];
       ASSERT_FALSE(r.counts().truncated());
       SphereCollider reference = r.collider();
+      // The frames of the direction offsets: this frame's skinning matrices.
+      std::vector<glm::mat4> skinning(frames[frame][i].begin(), frames[frame][i].end());
+      if (r.options().space == JointSpace::kWorld)
+        for (size_t j = 0; j < skinning.size(); ++j) skinning[j] = skinning[j] * f.rig.inverse_binds[j];
       all.resize(reference.contact_bound());
       summary.resize(reference.region_pair_bound());
       ContactQuery query;
       query.mode = r.options().contacts;
       query.margin = r.options().margin * f.rig.diagonal;
+      query.frames = skinning;
       auto want = reference.collide_self(r.spheres(), query, all, summary);
       ASSERT_TRUE(want.ok()) << want.error().message;
       ASSERT_EQ(r.contacts().size(), want.value().contacts);
