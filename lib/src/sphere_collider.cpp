@@ -14,6 +14,28 @@
 namespace spherig {
 namespace {
 
+// Lexicographic order of spheres by centre, then radius: the geometry, not the index.
+bool sphere_before(const Sphere& p, const Sphere& q) {
+  if (p.center.x != q.center.x) return p.center.x < q.center.x;
+  if (p.center.y != q.center.y) return p.center.y < q.center.y;
+  if (p.center.z != q.center.z) return p.center.z < q.center.z;
+  return p.radius < q.radius;
+}
+
+// Pair (a, b) before pair (c, d) by their spheres' geometry, each pair's lesser sphere first:
+// a tie in depth then picks the same contact whatever order the spheres are given in.
+bool pair_before(std::span<const Sphere> s, uint32_t a, uint32_t b, uint32_t c, uint32_t d) {
+  const Sphere* p0 = &s[a];
+  const Sphere* p1 = &s[b];
+  const Sphere* q0 = &s[c];
+  const Sphere* q1 = &s[d];
+  if (sphere_before(*p1, *p0)) std::swap(p0, p1);
+  if (sphere_before(*q1, *q0)) std::swap(q0, q1);
+  if (sphere_before(*p0, *q0)) return true;
+  if (sphere_before(*q0, *p0)) return false;
+  return sphere_before(*p1, *q1);
+}
+
 bool finite(const glm::vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
 
 Status check_spheres(std::span<const Sphere> s, const char* what) {
@@ -264,7 +286,7 @@ bool SphereCollider::record(uint32_t slot, uint32_t a, uint32_t b, Sink& sink) {
   if (p.count == 0) {
     touched_[touched_count_++] = slot;
     p = {0, c.depth, a, b};
-  } else if (c.depth > p.max_depth) {
+  } else if (c.depth > p.max_depth || (c.depth == p.max_depth && pair_before(sink.spheres, a, b, p.a, p.b))) {
     p = {p.count, c.depth, a, b};
   }
   ++p.count;

@@ -272,6 +272,28 @@ SphereLayout two(const Sphere& a, const Sphere& b) {
   return {{a, b}, {kLeftHand, kRightHand}, {21, 42}};
 }
 
+// Two hand-hand sphere pairs at exactly the same depth (0.5): the deepest-per-pair answer is
+// the same pair of spheres whichever of the four orders they are given in.
+TEST(SphereCollider, DeepestPerPairBreaksDepthTiesByGeometryNotByOrder) {
+  const std::vector<Sphere> spheres = {{{0.0f, 0.0f, 0.0f}, 1.0f}, {{1.5f, 0.0f, 0.0f}, 1.0f},
+                                       {{0.0f, 4.0f, 0.0f}, 1.0f}, {{1.5f, 4.0f, 0.0f}, 1.0f}};
+  const std::vector<uint32_t> regions = {kLeftHand, kRightHand, kLeftHand, kRightHand};
+  std::vector<std::pair<glm::vec3, glm::vec3>> answers;
+  for (const std::vector<uint32_t>& order : {std::vector<uint32_t>{0, 1, 2, 3}, {2, 3, 0, 1}, {3, 2, 1, 0}, {1, 0, 3, 2}}) {
+    SphereLayout l;
+    for (uint32_t k : order) l.spheres.push_back(spheres[k]), l.regions.push_back(regions[k]), l.joints.push_back(0);
+    SphereCollider c = make_collider(l);
+    const Query q = run(c, l.spheres, {.mode = ContactMode::kDeepestPerRegionPair});
+    ASSERT_EQ(q.contacts.size(), 1u);
+    EXPECT_EQ(q.contacts[0].depth, 0.5f);
+    EXPECT_EQ(q.summary[0].count, 2u);
+    const glm::vec3 p = l.spheres[q.contacts[0].a].center, r = l.spheres[q.contacts[0].b].center;
+    answers.push_back({glm::min(p, r), glm::max(p, r)});
+  }
+  for (const auto& a : answers) EXPECT_EQ(a, answers[0]);
+  EXPECT_EQ(answers[0].first.y, 0.0f);  // the pair at y = 0 comes first by centre
+}
+
 TEST(SphereCollider, OverlapAlongXHasClosedFormDepthNormalAndPoint) {
   const SphereLayout l = two({{1.0f, 2.0f, 3.0f}, 0.3f}, {{1.5f, 2.0f, 3.0f}, 0.3f});
   SphereCollider c = make_collider(l);

@@ -40,8 +40,9 @@ enum class ContactMode : uint8_t {
                           // world: (a, kind, b)
   kAny,                   // stops at the first contact found (which one: deterministic,
                           // unspecified); writes it if there is room; no summary
-  kDeepestPerRegionPair,  // self only: one contact per region pair, the deepest (ties: the first
-                          // in kAll order), in (region_a, region_b) order of the pair
+  kDeepestPerRegionPair,  // self only: one contact per region pair, the deepest (ties: the pair
+                          // whose spheres come first by centre, then radius, so the answer does
+                          // not depend on the spheres' order), in (region_a, region_b) order
 };
 
 struct ContactQuery {
