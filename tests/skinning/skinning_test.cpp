@@ -95,16 +95,17 @@ TEST(LinearBlendSkinning, NormalsRotateWithTheirJoint) {
   for (const glm::vec3& n : out) expect_near(n, glm::vec3(0, 1, 0));
 }
 
-TEST(LinearBlendSkinning, SubsetEqualsFullOnTheSubset) {
-  Character c;
+// CesiumMan (vertices with 1, 2, 3 and 4 influences) from the shared data, else the two-joint rig.
+Character cesium_man_or_rig() {
   const fs::path cesium = fs::path(SPHERIG_SHARED_DATA_DIR) / "CesiumMan/CesiumMan.glb";
-  if (fs::exists(cesium)) {
-    auto r = load_character(cesium.string());
-    ASSERT_TRUE(r.ok()) << r.error().message;
-    c = std::move(r.value());
-  } else {
-    c = load_rig();
-  }
+  if (!fs::exists(cesium)) return load_rig();
+  auto r = load_character(cesium.string());
+  EXPECT_TRUE(r.ok()) << r.error().message;
+  return r.ok() ? std::move(r.value()) : load_rig();
+}
+
+TEST(LinearBlendSkinning, SubsetEqualsFullOnTheSubset) {
+  const Character c = cesium_man_or_rig();
   Pose pose = make_pose(c);
   sample_pose(c, &c.clips[0], c.clips[0].start + 0.37f * c.clips[0].duration, TimeWrap::kClamp, pose);
   std::vector<glm::vec3> full(c.vertex_count());
@@ -120,17 +121,8 @@ TEST(LinearBlendSkinning, SubsetEqualsFullOnTheSubset) {
 }
 
 TEST(LinearBlendSkinning, PackedSubsetHasTheBitsOfTheUnpackedSkin) {
-  // CesiumMan has vertices with 1, 2, 3 and 4 influences (every group of the pack); the
-  // two-joint rig stands in without the shared data.
-  Character c;
-  const fs::path cesium = fs::path(SPHERIG_SHARED_DATA_DIR) / "CesiumMan/CesiumMan.glb";
-  if (fs::exists(cesium)) {
-    auto r = load_character(cesium.string());
-    ASSERT_TRUE(r.ok()) << r.error().message;
-    c = std::move(r.value());
-  } else {
-    c = load_rig();
-  }
+  // CesiumMan's 1 to 4 influences fill every group of the pack.
+  const Character c = cesium_man_or_rig();
   Pose pose = make_pose(c);
   sample_pose(c, &c.clips[0], c.clips[0].start + 0.61f * c.clips[0].duration, TimeWrap::kClamp, pose);
   std::vector<glm::vec3> full(c.vertex_count());
