@@ -151,7 +151,8 @@ TEST(LinearBlendSkinning, PackedSubsetHasTheBitsOfTheUnpackedSkin) {
     std::vector<glm::vec3> points(size), packed_points(size);
     skin_points(bind, c.influences_per_vertex, joints, weights, pose.skinning, points);
     skin_packed(pack_skin(bind, c.influences_per_vertex, joints, weights), pose.skinning, packed_points);
-    ASSERT_EQ(0, std::memcmp(points.data(), packed_points.data(), size * sizeof(glm::vec3)));
+    for (uint32_t i = 0; i < size; ++i)  // per element: memcmp of an empty vector's null data is UB
+      ASSERT_EQ(0, std::memcmp(&points[i], &packed_points[i], sizeof(glm::vec3))) << "point " << i;
   }
 }
 
