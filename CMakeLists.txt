@@ -30,6 +30,8 @@ if(SPHERIG_SANITIZE)
   add_link_options(-fsanitize=${SPHERIG_SANITIZE})
   # gcc 12 reports false maybe-uninitialized warnings inside OpenMesh/Eigen under sanitizers.
   add_compile_options(-Wno-maybe-uninitialized)
+  # -O1 with line tables: ASan's advice, and a third of the compile time of -O2 -g under gcc 12.
+  add_compile_options(-O1 -g1)
 endif()
 
 if(SPHERIG_FUZZ)

@@ -10,13 +10,14 @@ seconds="${1:-30}"
 build_dir="${SPHERIG_FUZZ_BUILD_DIR:-build-fuzz}"
 clang_cxx="${CLANG_CXX:-$(command -v clang++-14 || command -v clang++ || true)}"
 if [ -z "$clang_cxx" ]; then
-  echo "spherig fuzz: clang++ not found (Debian: clang-14 libfuzzer-14-dev)" >&2
+  echo "spherig fuzz: clang++ not found (Debian: clang-14 libfuzzer-14-dev libclang-rt-14-dev)" >&2
   exit 1
 fi
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+# -O1 with line tables: the sanitizers' advice, and a CI build that takes half as long.
 cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$clang_cxx" \
-  -DSPHERIG_FUZZ=ON -DSPHERIG_TESTS=OFF "${launcher[@]}" >/dev/null
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DSPHERIG_FUZZ=ON -DSPHERIG_TESTS=OFF "${launcher[@]}" >/dev/null
 cmake --build "$build_dir" --parallel "$(nproc)" --target fuzz_gltf_loader fuzz_fit fuzz_sphere_file
 
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:allocator_may_return_null=1"

@@ -8,7 +8,7 @@ packages=(build-essential cmake ninja-build pkg-config
   libceres-dev libopenmesh-dev libglm-dev libtinygltf-dev libembree-dev libtbb-dev
   libgtest-dev libbenchmark-dev nlohmann-json3-dev libcli11-dev libstb-dev libcgal-dev
   assimp-testmodels python3-matplotlib python3-pip
-  clang-14 libfuzzer-14-dev)  # the last two: scripts/fuzz.sh
+  clang-14 libfuzzer-14-dev libclang-rt-14-dev)  # the last three: scripts/fuzz.sh
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

@@ -2,11 +2,16 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# Test code compiles at -O1 with line tables only: half the build time of -O2 -g, and the code
+# under test (the libraries) keeps the build type's flags. Benchmarks keep them too.
+set(SPHERIG_TEST_COMPILE_OPTIONS $<$<CONFIG:RelWithDebInfo>:-O1> $<$<CONFIG:RelWithDebInfo>:-g1>)
+
 # spherig_test(NAME [ONE_PROCESS] SOURCES... LIBS ...): one gtest executable, its cases registered
 # with ctest one by one, or as one test when ONE_PROCESS (cases share an expensive fixture).
 function(spherig_test name)
   cmake_parse_arguments(ARG "ONE_PROCESS" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
+  target_compile_options(${name} PRIVATE ${SPHERIG_TEST_COMPILE_OPTIONS})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
@@ -110,6 +115,7 @@ if(SPHERIG_TESTS)
   # fuzzer failed on (tests/fuzz/regressions/<target>/).
   foreach(target gltf_loader fit sphere_file)
     add_executable(fuzz_replay_${target} fuzz/${target}_fuzz.cpp fuzz/replay_main.cpp)
+    target_compile_options(fuzz_replay_${target} PRIVATE ${SPHERIG_TEST_COMPILE_OPTIONS})
     target_include_directories(fuzz_replay_${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_link_libraries(fuzz_replay_${target} PRIVATE spherig_skinning spherig_core)
     add_test(NAME fuzz_replay_${target}
@@ -263,6 +269,7 @@ if(SPHERIG_TESTS)
   # with one line naming the option. Sphere pixels vs projections: png_check --cameras on each
   # picture the command writes, skinning/render_character_test on the renderer itself.
   add_executable(png_check examples/png_check.cpp)
+  target_compile_options(png_check PRIVATE ${SPHERIG_TEST_COMPILE_OPTIONS})
   target_link_libraries(png_check PRIVATE nlohmann_json::nlohmann_json)
   set(render_out "${CMAKE_BINARY_DIR}/render")
   file(MAKE_DIRECTORY "${render_out}")
