@@ -7,6 +7,7 @@
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
 #include <tbb/task_arena.h>
 
 namespace spherig {
@@ -14,6 +15,8 @@ namespace spherig {
 struct CrowdUpdater::Impl {
   explicit Impl(int threads) : arena(threads) {}
   tbb::task_arena arena;
+  // Replays last frame's split: each thread gets the characters it had, still in its caches.
+  tbb::affinity_partitioner partitioner;
 };
 
 CrowdUpdater::CrowdUpdater(uint32_t threads) {
@@ -42,7 +45,7 @@ Status CrowdUpdater::run(std::span<RigInstance> instances, void (*prepare)(void*
           }
         }
       }
-    });
+    }, impl_->partitioner);
   });
   const size_t bad = first_failure.load();
   if (bad == instances.size()) return {};

@@ -9,6 +9,7 @@
 // the thread count, on who copies or on the layout (the current one, and the old one kept to be
 // timed beside it). The heap bytes one character owns are printed too; --frames=F runs a fixed
 // workload for cachegrind instead (main).
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
@@ -20,6 +21,7 @@
 #include <benchmark/benchmark.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/partitioner.h>
 #include <tbb/task_arena.h>
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -138,7 +140,7 @@ class LegacyUpdater {
           prepare(i, crowd[i]);
           (void)crowd[i].update();
         }
-      });
+      }, partitioner_);
     });
     for (const LegacyInstance& c : crowd)
       if (!c.status()) return c.status();
@@ -150,6 +152,7 @@ class LegacyUpdater {
 
  private:
   tbb::task_arena arena_;
+  tbb::affinity_partitioner partitioner_;
 };
 
 template <typename Instance>
@@ -270,6 +273,34 @@ BENCHMARK(BM_Crowd)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 
+// The machine's own 2-thread ceiling, measured beside the crowd: the same arena and parallel loop
+// over 1,000 items, each a fixed ~15 us of arithmetic that reads and writes nothing shared. On a
+// virtual machine whose host is busy this ratio moves from run to run; the crowd's scaling is
+// read against it (docs/api.md, Crowds).
+void BM_Ceiling(benchmark::State& state) {
+  const uint32_t threads = uint32_t(state.range(0)), items = 1000;
+  tbb::task_arena arena{static_cast<int>(threads)};
+  struct alignas(64) Slot { double value = 0.0; };
+  std::vector<Slot> out(items);
+  for (auto _ : state) {
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, items, 1), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t i = r.begin(); i != r.end(); ++i) {
+          double x[8];
+          for (int k = 0; k < 8; ++k) x[k] = 1.0 + 1e-3 * double(k + i);
+          for (int step = 0; step < 6000; ++step)
+            for (int k = 0; k < 8; ++k) x[k] = x[k] * 0.9999999 + 1e-7;
+          out[i].value = x[0] + x[7];
+        }
+      });
+    });
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetItemsProcessed(int64_t(state.iterations()) * items);
+  state.counters["items"] = items;
+}
+BENCHMARK(BM_Ceiling)->ArgName("threads")->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond);
+
 // One character, one thread, without the pool: the refit alone and refit + query, for the split.
 void BM_OneCharacter(benchmark::State& state) {
   const Fixture& f = fixture();
@@ -291,12 +322,18 @@ BENCHMARK(BM_OneCharacter)->ArgName("query")->Arg(0)->Arg(1)->Unit(benchmark::kM
 class CrowdReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
+    // With repetitions, the fastest one: the least disturbed by whatever else the host runs.
     for (const Run& run : runs) {
-      if (!run.error_occurred && run.benchmark_name().rfind("BM_OneCharacter", 0) == 0)
-        one_[run.benchmark_name()] = run.GetAdjustedCPUTime();
-      if (!run.error_occurred && run.counters.count("characters")) {
-        per_char_[run.benchmark_name()] = per_character(run);
-        cpu_[run.benchmark_name()] = run.counters.at("cpu_us_per_char").value;
+      if (run.error_occurred || run.run_type != Run::RT_Iteration) continue;
+      const std::string& name = run.benchmark_name();
+      if (name.rfind("BM_OneCharacter", 0) == 0) keep_min(one_, name, run.GetAdjustedCPUTime());
+      if (name.rfind("BM_Ceiling", 0) == 0) {
+        keep_min(ceiling_, name, run.real_accumulated_time / double(run.iterations));
+        samples_[name].push_back(run.real_accumulated_time / double(run.iterations));
+      }
+      if (run.counters.count("characters")) {
+        samples_[name].push_back(per_character(run));
+        if (keep_min(per_char_, name, per_character(run))) cpu_[name] = run.counters.at("cpu_us_per_char").value;
       }
     }
     ConsoleReporter::ReportRuns(runs);
@@ -311,13 +348,14 @@ class CrowdReporter : public benchmark::ConsoleReporter {
         std::printf("%s, %s\n", layout ? "per-frame block (RigInstance)" : "legacy layout (a vector per buffer)",
                     in_tasks ? "matrices copied by the update's tasks (CrowdUpdater::update(crowd, prepare)):"
                              : "matrices copied by the caller before the update (serial):");
-        std::printf("%10s %11s %11s %7s %11s %11s %13s %13s\n", "characters", "1T chars/s", "2T chars/s", "2T/1T",
-                    "1T us/char", "2T us/char", "1T CPU us/ch", "2T CPU us/ch");
+        std::printf("%10s %11s %11s %7s %11s %11s %13s %13s %13s\n", "characters", "1T chars/s", "2T chars/s", "2T/1T",
+                    "1T us/char", "2T us/char", "1T CPU us/ch", "2T CPU us/ch", "2T/1T median");
         for (int n : {1, 10, 100, 1000}) {
           const double t1 = lookup(per_char_, 1, n, layout, in_tasks), t2 = lookup(per_char_, 2, n, layout, in_tasks);
           if (t1 <= 0 || t2 <= 0) continue;
-          std::printf("%10d %11.0f %11.0f %7.2f %11.1f %11.1f %13.1f %13.1f\n", n, 1e6 / t1, 1e6 / t2, t1 / t2, t1,
-                      t2, lookup(cpu_, 1, n, layout, in_tasks), lookup(cpu_, 2, n, layout, in_tasks));
+          std::printf("%10d %11.0f %11.0f %7.2f %11.1f %11.1f %13.1f %13.1f %13.2f\n", n, 1e6 / t1, 1e6 / t2, t1 / t2,
+                      t1, t2, lookup(cpu_, 1, n, layout, in_tasks), lookup(cpu_, 2, n, layout, in_tasks),
+                      median(crowd_name(1, n, layout, in_tasks)) / median(crowd_name(2, n, layout, in_tasks)));
         }
         const double base = lookup(per_char_, 1, 1, layout, in_tasks);
         const double big = lookup(per_char_, 1, 1000, layout, in_tasks);
@@ -334,7 +372,21 @@ class CrowdReporter : public benchmark::ConsoleReporter {
     if (refit > 0 && both > 0)
       std::printf("one character, CPU us: refit %.1f, refit + query %.1f (query %.0f %%)\n", refit, both,
                   100.0 * (both - refit) / both);
-    std::printf("scaling goal: 2T/1T >= 1.8 on 2 cores\nfirst-frame hash of the crowd's spheres and contacts:\n");
+    std::printf("scaling goal: 2T/1T >= 1.8 on 2 cores\n");
+    const double c1 = ceiling_["BM_Ceiling/threads:1/real_time"], c2 = ceiling_["BM_Ceiling/threads:2/real_time"];
+    const double crowd1 = lookup(per_char_, 1, 1000, 1, 1), crowd2 = lookup(per_char_, 2, 1000, 1, 1);
+    if (c1 > 0 && c2 > 0) {
+      const double m = median("BM_Ceiling/threads:1/real_time") / median("BM_Ceiling/threads:2/real_time");
+      std::printf("machine ceiling in this run (same pool, 1,000 compute-only items, nothing shared): 2T/1T %.2f "
+                  "(median %.2f)\n", c1 / c2, m);
+      if (crowd1 > 0 && crowd2 > 0) {
+        const double cm = median(crowd_name(1, 1000, 1, 1)) / median(crowd_name(2, 1000, 1, 1));
+        std::printf("crowd of 1,000 (block, matrices copied in tasks): 2T/1T %.2f = %.0f %% of the ceiling "
+                    "(median %.2f = %.0f %%)\n", crowd1 / crowd2, 100.0 * (crowd1 / crowd2) / (c1 / c2), cm,
+                    100.0 * cm / m);
+      }
+    }
+    std::printf("first-frame hash of the crowd's spheres and contacts:\n");
     for (const auto& [characters, cases] : hashes()) {
       bool same = true;
       for (const auto& [key, h] : cases) same = same && h == cases.begin()->second;
@@ -346,17 +398,35 @@ class CrowdReporter : public benchmark::ConsoleReporter {
   }
 
  private:
+  // Keeps the smaller of table[name] and value; true when value was kept.
+  static bool keep_min(std::map<std::string, double>& table, const std::string& name, double value) {
+    const auto [it, added] = table.try_emplace(name, value);
+    if (!added && value >= it->second) return false;
+    it->second = value;
+    return true;
+  }
   // Microseconds of real time per character.
   static double per_character(const Run& run) {
     return run.real_accumulated_time * 1e6 / (double(run.iterations) * double(run.counters.at("characters").value));
   }
+  static std::string crowd_name(int threads, int n, int layout, int in_tasks) {
+    return "BM_Crowd/threads:" + std::to_string(threads) + "/characters:" + std::to_string(n) +
+           "/layout:" + std::to_string(layout) + "/in_tasks:" + std::to_string(in_tasks) + "/real_time";
+  }
   static double lookup(const std::map<std::string, double>& table, int threads, int n, int layout, int in_tasks) {
-    const auto it = table.find("BM_Crowd/threads:" + std::to_string(threads) + "/characters:" + std::to_string(n) +
-                               "/layout:" + std::to_string(layout) + "/in_tasks:" + std::to_string(in_tasks) +
-                               "/real_time");
+    const auto it = table.find(crowd_name(threads, n, layout, in_tasks));
     return it == table.end() ? 0.0 : it->second;
   }
-  std::map<std::string, double> per_char_, cpu_, one_;
+  // Median of a benchmark's repetitions (0 when it did not run).
+  double median(const std::string& name) const {
+    const auto it = samples_.find(name);
+    if (it == samples_.end() || it->second.empty()) return 0.0;
+    std::vector<double> v = it->second;
+    std::sort(v.begin(), v.end());
+    return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+  }
+  std::map<std::string, double> per_char_, cpu_, one_, ceiling_;  // fastest repetition
+  std::map<std::string, std::vector<double>> samples_;              // every repetition
 };
 
 // F frames of one N-character crowd on one thread (matrices copied by the caller), then the
