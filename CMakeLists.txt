@@ -29,7 +29,9 @@ if(SPHERIG_SANITIZE)
   add_compile_options(-fsanitize=${SPHERIG_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${SPHERIG_SANITIZE})
   # gcc 12 reports false maybe-uninitialized warnings inside OpenMesh/Eigen under sanitizers.
-  add_compile_options(-Wno-maybe-uninitialized)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
   # -O1 with line tables: ASan's advice, and a third of the compile time of -O2 -g under gcc 12.
   add_compile_options(-O1 -g1)
 endif()

@@ -70,6 +70,7 @@ if(SPHERIG_TESTS)
   spherig_test(skinning_tests
     SOURCES
       skinning/regions_test.cpp
+      skinning/character_test.cpp
       skinning/gltf_loader_test.cpp
       skinning/pose_sampler_test.cpp
       skinning/skinning_test.cpp

@@ -61,10 +61,9 @@ Status add_self_collider(const Character& character, CharacterSpheres& s, Surfac
   // Direction offsets turn with the first skin slot of each sphere's joint, as in the rig.
   std::vector<uint32_t> slots;
   for (uint32_t node : s.sphere_joint) {
-    const auto it = std::find_if(character.slots.begin(), character.slots.end(),
-                                 [&](const SkinSlot& slot) { return slot.node == node; });
-    if (it == character.slots.end()) return Error{"joint node " + std::to_string(node) + " is not a skinning joint"};
-    slots.push_back(uint32_t(it - character.slots.begin()));
+    const std::optional<uint32_t> slot = first_slot(character, node);
+    if (!slot) return Error{"joint node " + std::to_string(node) + " is not a skinning joint"};
+    slots.push_back(*slot);
   }
   return s.collider.set_direction_offsets(o.value(), kContactOffsetGrid, slots);
 }

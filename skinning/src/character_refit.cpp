@@ -36,12 +36,11 @@ Result<CharacterRefit> CharacterRefit::create(const Character& character, Sphere
   // Rigid mode moves a sphere with the first skin slot of its joint.
   out.sphere_slot_.resize(spheres);
   for (uint32_t k = 0; k < spheres; ++k) {
-    uint32_t slot = 0;
-    while (slot < character.slots.size() && character.slots[slot].node != sphere_joint[k]) ++slot;
-    if (slot == character.slots.size())
+    const std::optional<uint32_t> slot = first_slot(character, sphere_joint[k]);
+    if (!slot)
       return Error{"spheres[" + std::to_string(k) + "]: joint node " + std::to_string(sphere_joint[k]) +
                    " is not a skinning joint"};
-    out.sphere_slot_[k] = slot;
+    out.sphere_slot_[k] = *slot;
   }
   out.buffers_ = std::make_unique<RefitBuffers>(binding);
   out.refiner_ = std::make_unique<SphereRefiner>(binding);

@@ -2,8 +2,6 @@
 // loaded glTF data, so the runtime never needs the file again.
 #include "spherig/character_rig.h"
 
-#include <algorithm>
-
 #include "spherig/character_refit.h"
 #include "spherig/metrics.h"
 #include "spherig/self_collision.h"
@@ -46,13 +44,11 @@ Result<SphereRig> make_sphere_rig(const Character& character, const SphereBindin
       return Error{"rig: spheres[" + std::to_string(s) + "]: region " + std::to_string(sphere_region[s]) +
                    " out of range"};
     rig.sphere_regions.push_back(sphere_region[s]);
-    // As CharacterRefit's rigid mode: the first skin slot of the sphere's joint node.
-    const auto it = std::find_if(character.slots.begin(), character.slots.end(),
-                                 [&](const SkinSlot& slot) { return slot.node == sphere_joint[s]; });
-    if (it == character.slots.end())
+    const std::optional<uint32_t> slot = first_slot(character, sphere_joint[s]);
+    if (!slot)
       return Error{"rig: spheres[" + std::to_string(s) + "]: joint node " + std::to_string(sphere_joint[s]) +
                    " is not a skinning joint"};
-    rig.sphere_joints.push_back(uint32_t(it - character.slots.begin()));
+    rig.sphere_joints.push_back(*slot);
   }
   rig.diagonal = bounding_box_diagonal(character.bind_mesh);
   RegionMap own;

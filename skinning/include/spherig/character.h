@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -99,5 +100,13 @@ struct Character {
 
   uint32_t vertex_count() const { return uint32_t(bind_mesh.positions.size()); }
 };
+
+// The first skinning slot of joint node `node`: the one whose matrix moves a sphere bound to
+// that joint (rigid refit, direction offsets). Empty when the node is not a skinning joint.
+inline std::optional<uint32_t> first_slot(const Character& character, uint32_t node) {
+  for (uint32_t slot = 0; slot < character.slots.size(); ++slot)
+    if (character.slots[slot].node == node) return slot;
+  return std::nullopt;
+}
 
 }  // namespace spherig
