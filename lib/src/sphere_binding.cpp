@@ -32,7 +32,12 @@ bool finite(const glm::vec3& p) { return std::isfinite(p.x) && std::isfinite(p.y
 
 std::string sphere_name(size_t k) { return "spheres[" + std::to_string(k) + "]"; }
 
-// Minimum-norm affine weights w (sum 1) with sum w_i s_i as close as possible to `target`.
+// Convex weights w (w_i >= 0, sum 1) towards `target`: the minimum-norm affine weights that
+// give the point of the points' affine hull nearest `target`, shrunk towards the mean (w_i = 1/n)
+// just enough that none is negative. A negative or large weight amplifies the points' motion in
+// the centre: on CesiumMan a chest sphere bound to 4 near-coplanar points grew from 5.0 to 6.8 %
+// of D when the shoulders moved (docs/refit.md); a convex combination moves no farther than its
+// points do. The part of the rest centre the combination does not reach goes to the offset.
 void affine_weights(std::span<const glm::vec3> points, const dvec3& target, std::span<float> w) {
   const size_t n = points.size();
   dvec3 mean(0.0);
@@ -52,10 +57,14 @@ void affine_weights(std::span<const glm::vec3> points, const dvec3& target, std:
     if (lambda > kAffineEigenFloor * top && lambda > 0.0)
       a += eig.eigenvectors().col(j) * (eig.eigenvectors().col(j).dot(goal) / lambda);
   }
+  std::vector<double> step(n);
+  double scale = 1.0;  // the largest t <= 1 with 1/n + t * step_i >= 0 for every i
   for (size_t i = 0; i < n; ++i) {
     const Eigen::Vector3d d(points[i].x - mean.x, points[i].y - mean.y, points[i].z - mean.z);
-    w[i] = float(1.0 / double(n) + d.dot(a));
+    step[i] = d.dot(a);
+    if (step[i] < 0.0) scale = std::min(scale, (1.0 / double(n)) / -step[i]);
   }
+  for (size_t i = 0; i < n; ++i) w[i] = float(std::max(0.0, 1.0 / double(n) + scale * step[i]));
 }
 
 constexpr uint8_t kMagic[4] = {'S', 'P', 'H', 'B'};

@@ -118,11 +118,41 @@ TEST(SphereBinding, RulesFollowTheMethodsAndGapSpheresAreTangent) {
     }
     if (b.rules[k] == CentreRule::kAffine) {
       double sum = 0.0;
-      for (uint32_t i = b.first_point(k); i < b.first_point(k) + b.point_count(k); ++i) sum += b.point_centre_weights[i];
+      glm::dvec3 mean(0.0);
+      for (uint32_t i = b.first_point(k); i < b.first_point(k) + b.point_count(k); ++i) {
+        sum += b.point_centre_weights[i];
+        glm::vec3 p;  // the every-contact binding keeps the contacts in order
+        evaluate_samples(ch.mesh.positions, ch.mesh.triangles, std::span(&ch.set.contacts[i], 1), std::span(&p, 1));
+        mean += glm::dvec3(p) / double(b.point_count(k));
+      }
       EXPECT_NEAR(sum, 1.0, 1e-5);
-      // The M1-A centre is in the ring's plane: the affine combination carries it, not the offset.
-      EXPECT_LT(glm::length(b.centre_offsets[k]), 1e-5f);
+      // The convex combination lies between the points' mean and the point of their affine hull
+      // nearest the rest centre, so the offset (the rest) is no longer than the centre's distance
+      // to the mean (the frame is orthonormal).
+      const double to_mean = glm::distance(glm::dvec3(ch.set.spheres[k].sphere.center), mean);
+      EXPECT_LE(double(glm::length(b.centre_offsets[k])), to_mean + 1e-6) << k;
     }
+  }
+}
+
+TEST(SphereBinding, AffineCentreWeightsAreConvex) {
+  // A few kept points of a ring rarely surround the rest centre: minimum-norm affine weights then
+  // go negative and amplify the points' motion in the centre (CesiumMan, docs/refit.md).
+  const auto ch = test::bound_character(40, 20, 11, {1, 2});
+  for (const BindOptions& options : {BindOptions{}, BindOptions{3, 1, true, false}, BindOptions{6, 2, false, false}}) {
+    const auto b = bind_spheres(ch.mesh, ch.set, options).value();
+    uint32_t affine = 0;
+    for (uint32_t k = 0; k < b.sphere_count(); ++k) {
+      if (b.rules[k] != CentreRule::kAffine) continue;
+      ++affine;
+      double sum = 0.0;
+      for (uint32_t i = b.first_point(k); i < b.first_point(k) + b.point_count(k); ++i) {
+        EXPECT_GE(b.point_centre_weights[i], 0.0f) << k;
+        sum += b.point_centre_weights[i];
+      }
+      EXPECT_NEAR(sum, 1.0, 1e-5) << k;
+    }
+    EXPECT_EQ(affine, b.sphere_count());
   }
 }
 

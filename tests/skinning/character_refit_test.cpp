@@ -117,6 +117,57 @@ TEST(CharacterRefit, ClosedFormKeepsEveryDefiningPointInsideOnEveryFrameOfEveryS
   }
 }
 
+// Largest |sum_i w_i d_i| - max_i |d_i| over the kAffine spheres of `b` (share of `diagonal`),
+// d_i = (p_i - q_i) - mean_j (p_j - q_j) the motion of point i beyond the points' common
+// translation: > 0 when an affine centre moved farther than its farthest-moving point, which
+// only weights outside [0, 1] allow (negative weights amplify the points' motion).
+double worst_affine_amplification(const SphereBinding& b, std::span<const glm::vec3> p, std::span<const glm::vec3> q,
+                                  float diagonal) {
+  double worst = -INFINITY;
+  for (uint32_t k = 0; k < b.sphere_count(); ++k) {
+    if (b.rules[k] != CentreRule::kAffine) continue;
+    const uint32_t first = b.first_point(k), n = b.point_count(k);
+    glm::dvec3 mean(0.0);
+    for (uint32_t i = first; i < first + n; ++i) mean += (glm::dvec3(p[i]) - glm::dvec3(q[i])) / double(n);
+    glm::dvec3 moved(0.0);
+    double farthest = 0.0;
+    for (uint32_t i = first; i < first + n; ++i) {
+      const glm::dvec3 d = glm::dvec3(p[i]) - glm::dvec3(q[i]) - mean;
+      moved += double(b.point_centre_weights[i]) * d;
+      farthest = std::max(farthest, glm::length(d));
+    }
+    worst = std::max(worst, (glm::length(moved) - farthest) / double(diagonal));
+  }
+  return worst;
+}
+
+TEST(CharacterRefit, AffineCentresMoveNoFartherThanTheirPointsOnEveryFrameOfCesiumMan) {
+  // CesiumMan's chest spheres are bound to 4 near-coplanar points; minimum-norm affine weights
+  // (-4.0 .. 4.2 there before session 5) moved a centre up to several times as far as its points
+  // and swelled the sphere (worst Hausdorff 3.7x rest). Convex weights cannot: checked against
+  // the bind-pose points on every frame (the bound holds for any motion, rigid or not).
+  const fs::path cesium = fs::path(SPHERIG_SHARED_DATA_DIR) / "CesiumMan/CesiumMan.glb";
+  if (!fs::exists(cesium)) GTEST_SKIP() << "shared data absent: " << cesium;
+  const Fitted f = fit_file(cesium.string());
+  ASSERT_TRUE(f.ok);
+  CharacterRefit refit = make_refit(f, RefitMode::kClosed);
+  const SphereBinding& b = refit.binding();
+  std::vector<glm::vec3> bind(b.vertices.size()), rest(b.point_count());
+  for (size_t j = 0; j < b.vertices.size(); ++j) bind[j] = f.character.bind_mesh.positions[b.vertices[j]];
+  evaluate_points(b, bind, rest);
+  uint32_t affine = 0;
+  for (uint32_t k = 0; k < b.sphere_count(); ++k) affine += b.rules[k] == CentreRule::kAffine;
+  ASSERT_GT(affine, 0u);
+  double worst = -INFINITY;
+  for (const Clip& clip : f.character.clips)
+    for (float t : frame_times(clip, 30.0)) {
+      ASSERT_TRUE(refit.update(&clip, t).ok());
+      worst = std::max(worst, worst_affine_amplification(b, refit.points(), rest, f.fit.body.diagonal));
+    }
+  // Float weights sum to 1 within a few ulps (times the mean motion, < D): allow 1e-5 of D.
+  EXPECT_LE(worst, 1e-5);
+}
+
 TEST(CharacterRefit, CeresRefinementKeepsContainmentWithinATenThousandthOfD) {
   const Fitted& f = humanoid();
   EXPECT_LE(worst_penetration_over_clips(f, RefitMode::kCeres), 1e-4);

@@ -29,8 +29,9 @@ namespace spherig {
 enum class CentreRule : uint8_t {
   kMean = 0,     // M1: the mean of the points
   kMinBall = 1,  // M2: the centre of their minimum ball (Welzl, warm-started per frame)
-  kAffine = 2,   // M1-A: a fixed affine combination sum_i w_i s_i (sum w_i = 1) that gives the
-                 // adjusted rest centre; replaces per-frame adjust_m1 (see sphere_refit.h)
+  kAffine = 2,   // M1-A: a fixed convex combination sum_i w_i s_i (w_i >= 0, sum w_i = 1) that,
+                 // with the offset, gives the adjusted rest centre; replaces per-frame adjust_m1
+                 // (see sphere_refit.h)
   kTangent = 3,  // gap spheres: depth along the inward unit normal of the first point's
                  // triangle below the first point (the touched sample), i.e. the medial ball
                  // stays tangent where it was grown; its other points only bound the radius
