@@ -230,7 +230,8 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
     }
     const double body_volume = volume;
     if (volume > 0.0) gap.outside_price = float(double(options.outside_weight) * area / volume);
-    auto stats = close_gaps(caster.value(), query.value(), samples.value(), gap, spares, fit.set);
+    MedialCache medial;
+    auto stats = close_gaps(caster.value(), query.value(), samples.value(), gap, spares, fit.set, &medial);
     if (!stats) return stats.error();
     report(0.6);
     fit.gap_spheres = stats.value().added;
@@ -248,7 +249,7 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
       const uint32_t drop = std::max<uint32_t>(1, uint32_t(kDropShare[round % 6] * size));
       if (drop >= size) break;
       enforce_budget(samples.value(), epsilon, size - drop, region_budget, trial);
-      auto refill = close_gaps(caster.value(), query.value(), samples.value(), gap, spares, trial);
+      auto refill = close_gaps(caster.value(), query.value(), samples.value(), gap, spares, trial, &medial);
       if (!refill) return refill.error();
       report(0.6 + 0.4 * double(round + 1) / double(options.refill_rounds));
       if (!(refill.value().coverage_after > fit.sample_coverage_final)) {

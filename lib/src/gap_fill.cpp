@@ -22,6 +22,10 @@ namespace {
 
 float gap_of(const glm::vec3& p, const Sphere& s) { return glm::distance(p, s.center) - s.radius; }
 
+// A grid visit meant to find every sample with gap_of <= epsilon, as a loop over all samples
+// would, reaches this much further than radius + epsilon: past the rounding of the distance.
+constexpr float kReachPad = 1.0001f;
+
 // The surface point of a defining point.
 glm::vec3 point_of(const TriangleMesh& mesh, const SurfaceSample& c) {
   const glm::uvec3 t = mesh.triangles[c.triangle];
@@ -33,11 +37,13 @@ glm::vec3 point_of(const TriangleMesh& mesh, const SurfaceSample& c) {
 // by bisection on r in [0, r_max]: a ball is inside when its centre is at least r from the
 // surface (within a relative tolerance, p itself being on the surface).
 float medial_radius(const MeshQuery& query, const glm::vec3& p, const glm::vec3& n, float r_max) {
+  // Only whether the surface is nearer than the threshold matters: bounded searches.
+  auto clear = [&](float r) { return query.distance(p - n * r, r * 0.999f) >= r * 0.999f; };
   float lo = 0.0f, hi = r_max;
-  if (query.distance(p - n * hi) >= hi * 0.999f) return hi;
+  if (clear(hi)) return hi;
   for (int i = 0; i < 24; ++i) {
     const float mid = 0.5f * (lo + hi);
-    if (query.distance(p - n * mid) >= mid * 0.999f) lo = mid;
+    if (clear(mid)) lo = mid;
     else hi = mid;
   }
   return lo;
@@ -130,12 +136,15 @@ double sample_coverage(std::span<const glm::vec3> points, std::span<const Fitted
 }
 
 Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query, const CoverageSamples& samples,
-                                const GapFillOptions& options, const SphereSet& spares, SphereSet& set) {
+                                const GapFillOptions& options, const SphereSet& spares, SphereSet& set,
+                                MedialCache* cache) {
   const size_t n = samples.points.size();
-  std::vector<float> gap(n, std::numeric_limits<float>::infinity());
-  for (size_t i = 0; i < n; ++i)
-    for (const FittedSphere& s : set.spheres) gap[i] = std::min(gap[i], gap_of(samples.points[i], s.sphere));
   const SampleGrid grid(samples.points, 4.0f * std::max(options.epsilon, 1e-6f));
+  // Only whether a gap is within epsilon matters: samples no sphere reaches stay at infinity.
+  std::vector<float> gap(n, std::numeric_limits<float>::infinity());
+  for (const FittedSphere& s : set.spheres)
+    grid.visit(s.sphere.center, kReachPad * (s.sphere.radius + options.epsilon),
+               [&](uint32_t i) { gap[i] = std::min(gap[i], gap_of(samples.points[i], s.sphere)); });
   std::vector<uint32_t> region_count;
   for (const FittedSphere& s : set.spheres) {
     if (s.region >= region_count.size()) region_count.resize(s.region + 1, 0);
@@ -170,19 +179,39 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
   };
   // The volume outside the body, per sample: where the sphere crosses the surface, its depth
   // above a sample inside it; summed, times the area per sample, that is the volume of its caps.
-  auto outside_cost = [&](const Sphere& s) {
-    if (!(options.outside_price > 0.0f)) return 0.0f;
-    double depth = 0.0;
-    grid.visit(s.center, s.radius, [&](uint32_t i) { depth += std::max(0.0f, -gap_of(samples.points[i], s)); });
-    return float(depth * options.outside_price);
+  // make appends the candidates of one centre and several radii (variants first_variant, ...),
+  // all scored in one visit: the distance to a sample, the float gap_of starts from, is taken
+  // once, and samples outside a ball add nothing to its depth.
+  std::vector<uint32_t> gains;
+  std::vector<double> depths;
+  auto make = [&](std::vector<Candidate>& out, const glm::vec3& centre, std::span<const float> radii, size_t seed,
+                  uint32_t first_variant, uint32_t region) {
+    if (radii.empty()) return;
+    gains.assign(radii.size(), 0);
+    depths.assign(radii.size(), 0.0);
+    grid.visit(centre, *std::max_element(radii.begin(), radii.end()) + options.epsilon, [&](uint32_t i) {
+      const float distance = glm::distance(samples.points[i], centre);
+      const bool open = gap[i] > options.epsilon;
+      for (size_t v = 0; v < radii.size(); ++v) {
+        const float d = distance - radii[v];
+        if (open && d <= options.epsilon) ++gains[v];
+        depths[v] += std::max(0.0f, -d);
+      }
+    });
+    for (size_t v = 0; v < radii.size(); ++v) {
+      const float cost = options.outside_price > 0.0f ? float(depths[v] * options.outside_price) : 0.0f;
+      out.push_back(Candidate{{centre, radii[v]}, seed, first_variant + uint32_t(v), region, gains[v], cost});
+    }
   };
-  auto make = [&](const Sphere& s, size_t seed, uint32_t variant, uint32_t region) {
-    return Candidate{s, seed, variant, region, covers(s), outside_cost(s)};
-  };
+  std::vector<float> radii;
 
   GapFillStats stats;
   stats.coverage_before = share();
   std::vector<char> tried(n, 0);  // samples that already seeded a candidate
+  // The medial ball of a sample depends on nothing that changes between calls.
+  std::vector<float> none;
+  std::vector<float>& medial = cache ? cache->radius : none;
+  if (cache && medial.size() != n) medial.assign(n, std::numeric_limits<float>::quiet_NaN());
   const float nudge = std::max(options.epsilon, 1e-6f) * 1e-3f;
   bool first_round = true;
   while (share() < options.coverage_target && budget_left()) {
@@ -191,7 +220,8 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
     std::vector<Candidate> candidates;
     if (first_round)
       for (size_t k = 0; k < spares.spheres.size(); ++k)
-        candidates.push_back(make(spares.spheres[k].sphere, n + k, 0, spares.spheres[k].region));
+        make(candidates, spares.spheres[k].sphere.center, std::span(&spares.spheres[k].sphere.radius, 1), n + k, 0,
+             spares.spheres[k].region);
     first_round = false;
     std::vector<size_t> seeds;
     for (size_t i = 0; i < n; ++i)
@@ -204,17 +234,22 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
       tried[i] = 1;
       for (uint32_t shift = 0; shift <= options.shifts; ++shift) {
         const glm::vec3 p = samples.points[i], nrm = samples.normals[i];
-        Ray ray{p - nrm * nudge, -nrm};
-        RayHit hit;
-        caster.cast(kAnyRegion, std::span(&ray, 1), std::span(&hit, 1), RayBatching::kSingle);
-        const float r = hit.hit() ? medial_radius(query, p, nrm, 0.5f * hit.distance) : 0.0f;
+        float r = medial.empty() ? std::numeric_limits<float>::quiet_NaN() : medial[i];
+        if (std::isnan(r)) {
+          Ray ray{p - nrm * nudge, -nrm};
+          RayHit hit;
+          caster.cast(kAnyRegion, std::span(&ray, 1), std::span(&hit, 1), RayBatching::kSingle);
+          r = hit.hit() ? medial_radius(query, p, nrm, 0.5f * hit.distance) : 0.0f;
+          if (!medial.empty()) medial[i] = r;
+        }
         if (!(r > 0.0f)) {
           stats.unfixable += shift == 0 ? 1 : 0;
           break;
         }
         const uint32_t variants = uint32_t(options.inflation.size());
-        for (uint32_t v = 0; v < variants; ++v)
-          candidates.push_back(make({p - nrm * r, r + options.inflation[v]}, i, shift * variants + v, samples.regions[i]));
+        radii.clear();
+        for (uint32_t v = 0; v < variants; ++v) radii.push_back(r + options.inflation[v]);
+        make(candidates, p - nrm * r, radii, i, shift * variants, samples.regions[i]);
         if (shift == options.shifts) break;
         // Shift the seed to the middle of the uncovered patch around it (the sample nearest
         // the patch's centroid), where the ball covers more of the patch.
@@ -316,12 +351,16 @@ uint32_t enforce_budget(const CoverageSamples& samples, float epsilon, uint32_t 
   std::vector<char> alive(set.spheres.size(), 1);
   std::vector<uint32_t> cover_count(n, 0);
   std::vector<std::vector<uint32_t>> covers(set.spheres.size());
-  for (size_t k = 0; k < set.spheres.size(); ++k)
-    for (size_t i = 0; i < n; ++i)
-      if (gap_of(samples.points[i], set.spheres[k].sphere) <= epsilon) {
-        covers[k].push_back(uint32_t(i));
+  const SampleGrid grid(samples.points, 4.0f * std::max(epsilon, 1e-6f));
+  for (size_t k = 0; k < set.spheres.size(); ++k) {
+    const Sphere& s = set.spheres[k].sphere;
+    grid.visit(s.center, kReachPad * (s.radius + epsilon), [&](uint32_t i) {
+      if (gap_of(samples.points[i], s) <= epsilon) {
+        covers[k].push_back(i);
         ++cover_count[i];
       }
+    });
+  }
   auto sole_cover = [&](size_t k) {
     return std::count_if(covers[k].begin(), covers[k].end(), [&](uint32_t i) { return cover_count[i] == 1; });
   };
@@ -459,6 +498,13 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
   std::tie(stats.coverage_before, stats.outside_before) = totals();
 
   std::vector<glm::vec3> defining;
+  // A point that may change a move's score (below), with what the unmoved sphere does to it.
+  struct Scored {
+    glm::vec3 p;
+    float weight;  // shell volume; unused for samples
+    int was;       // inside the unmoved sphere (samples: within eps)
+  };
+  std::vector<Scored> near_samples, near_shell;
   std::vector<char> was_moved(set.spheres.size(), 0);
   for (size_t k = 0; k < set.spheres.size(); ++k) {
     Sphere& s = set.spheres[k].sphere;
@@ -467,20 +513,33 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
     for (const SurfaceSample& c : set.contacts_of(k)) defining.push_back(point_of(mesh, c));
     float depth = query.distance(s.center);
     const float limit = std::max(options.max_overhang, s.radius - depth);
+    // Only the points whose count this sphere decides can change a move's score: samples that
+    // it alone covers or that nothing covers, shell points that it alone holds or nothing
+    // holds. They are gathered once per step size and taken move, within the reach of every
+    // move of the step and in the grid's order, so each move's sums add the same non-zero
+    // terms in the same order as visiting the grid for that move alone would.
+    auto gather = [&](float reach) {
+      near_samples.clear();
+      near_shell.clear();
+      grid.visit(s.center, reach + eps, [&](uint32_t i) {
+        const int was = gap_of(samples.points[i], s) <= eps;
+        if (cover[i] == uint32_t(was)) near_samples.push_back({samples.points[i], 0.0f, was});
+      });
+      shell_grid.visit(s.center, reach, [&](uint32_t q) {
+        const int was = gap_of(shell[q], s) < 0.0f;
+        if (inside[q] == uint32_t(was)) near_shell.push_back({shell[q], weight[q], was});
+      });
+    };
     // Score of replacing s by t: samples only this sphere covers minus the price of the shell
     // volume only it holds.
     auto change = [&](const Sphere& t) {
-      const float reach = std::max(s.radius, t.radius + glm::distance(s.center, t.center));
       int64_t covered = 0;
-      grid.visit(s.center, reach + eps, [&](uint32_t i) {
-        const int was = gap_of(samples.points[i], s) <= eps, now = gap_of(samples.points[i], t) <= eps;
-        if (cover[i] == uint32_t(was)) covered += now - was;
-      });
+      for (const Scored& e : near_samples) covered += int(gap_of(e.p, t) <= eps) - e.was;
       double volume = 0.0;
-      shell_grid.visit(s.center, reach, [&](uint32_t q) {
-        const int was = gap_of(shell[q], s) < 0.0f, now = gap_of(shell[q], t) < 0.0f;
-        if (inside[q] == uint32_t(was)) volume += double(now - was) * weight[q];
-      });
+      for (const Scored& e : near_shell) {
+        const int d = int(gap_of(e.p, t) < 0.0f) - e.was;
+        if (d != 0) volume += double(d) * e.weight;
+      }
       return double(covered) - double(options.outside_price) * volume;
     };
     auto allowed = [&](const Sphere& t, float& t_depth) {
@@ -493,28 +552,40 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
     };
     bool moved = false;
     float step = options.first_step;
+    Sphere moves[20];
     for (uint32_t level = 0; level < options.steps; ++level, step *= 0.5f) {
       for (uint32_t m = 0; m < options.moves_per_step; ++m) {
-        Sphere best = s;
-        double best_gain = 0.0;
-        float best_depth = depth;
         // Centre steps with the radius held, grown or shrunk by the step (the far or near
         // side held), and radius steps alone.
+        float widest = s.radius;
         for (int move = 0; move < 20; ++move) {
           const int axis = move / 6, grow = move % 6 / 2 - 1;
           const float sign = move % 2 ? -1.0f : 1.0f;
-          Sphere t = s;
+          Sphere& t = moves[move];
+          t = s;
           if (axis < 3) {
             t.center[axis] += sign * step;
             t.radius += float(grow) * step;
           } else {
             t.radius += sign * step;
           }
+          widest = std::max(widest, t.radius + glm::distance(s.center, t.center));
+        }
+        gather(widest);
+        Sphere best = s;
+        double best_gain = 0.0;
+        float best_depth = depth;
+        // The score first: most moves gain nothing, and only a better one needs the
+        // distance query of the allowed test.
+        for (const Sphere& t : moves) {
           if (!(t.radius > 0.0f)) continue;
+          const double gain = change(t);
+          if (!(gain > best_gain)) continue;
           float t_depth = 0.0f;
           if (!allowed(t, t_depth)) continue;
-          const double gain = change(t);
-          if (gain > best_gain) { best = t; best_gain = gain; best_depth = t_depth; }
+          best = t;
+          best_gain = gain;
+          best_depth = t_depth;
         }
         if (!(best_gain > 0.0)) break;
         // Take the move: update the counts.

@@ -198,11 +198,15 @@ MeshQuery::~MeshQuery() = default;
 
 const TriangleMesh& MeshQuery::mesh() const { return impl_->mesh; }
 
-float MeshQuery::distance(const glm::vec3& p) const {
+float MeshQuery::distance(const glm::vec3& p) const { return distance(p, std::numeric_limits<float>::infinity()); }
+
+float MeshQuery::distance(const glm::vec3& p, float within) const {
+  // Embree culls only what lies beyond the radius, so the nearest triangle, when nearer than
+  // `within`, is still visited and gives the same value as an unbounded search.
   RTCPointQuery query;
   query.x = p.x, query.y = p.y, query.z = p.z;
   query.time = 0.0f;
-  query.radius = std::numeric_limits<float>::infinity();
+  query.radius = within;
   RTCPointQueryContext context;
   rtcInitPointQueryContext(&context);
   rtcPointQuery(impl_->scene, &query, &context, nullptr, const_cast<Impl*>(impl_.get()));

@@ -37,11 +37,14 @@ TrimStats trim_overhang(const TriangleMesh& mesh, const MeshQuery& query, float 
       float worst = 0.0f;
       glm::vec3 direction(0.0f);
       for (const glm::vec3& u : probes) {
+        // A probe within the limit of the surface counts for nothing, inside or out: a search
+        // bounded by the limit spares most probes the inside test and the full distance.
         const glm::vec3 p = fs.sphere.center + u * fs.sphere.radius;
-        if (query.inside(p)) continue;
+        if (query.distance(p, max_overhang) < max_overhang || query.inside(p)) continue;
         const float d = query.distance(p);
+        if (d <= max_overhang) continue;
         worst = std::max(worst, d);
-        if (d > max_overhang) direction += u * (d - max_overhang);
+        direction += u * (d - max_overhang);
       }
       if (worst <= max_overhang || glm::length(direction) == 0.0f) break;
       const float half = 0.5f * std::min(worst - max_overhang, fs.sphere.radius);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <numbers>
 #include <numeric>
@@ -11,6 +12,7 @@
 #include "spherig/gap_fill.h"
 #include "spherig/mesh_query.h"
 #include "spherig/metrics.h"
+#include "spherig/ray_caster.h"
 
 namespace spherig {
 namespace {
@@ -190,6 +192,57 @@ TEST(BodyFit, RefillRoundsNeverLowerCoverageWithinABudget) {
   EXPECT_EQ(refilled.set.spheres.size(), 12u);
   EXPECT_GE(refilled.sample_coverage_final, once.sample_coverage_final);
   EXPECT_EQ(refilled.sample_coverage_final > once.sample_coverage_final, refilled.refill_rounds > 0);
+}
+
+// The medial cache only saves work: two gap passes in a row (as the refill rounds run them,
+// the second on fewer spheres, so many seeds come back) give the same spheres bit for bit with
+// and without it, and the cache holds the medial radius of every seed it was asked for.
+TEST(BodyFit, MedialCacheLeavesGapSpheresUnchanged) {
+  const TriangleMesh m = test::box({-0.5f, -0.1f, -0.1f}, {0.5f, 0.1f, 0.1f});
+  const std::vector<uint32_t> labels(m.triangles.size(), 0);
+  BodyFitOptions o;
+  o.gap_fill = false;
+  const BodyFit levels = fit(m, labels, one_region(m), o);
+  auto caster = RayCaster::create(m, labels);
+  ASSERT_TRUE(caster.ok()) << caster.error().message;
+  auto query = MeshQuery::build(m);
+  ASSERT_TRUE(query.ok());
+  auto samples = coverage_samples(m, labels, 20000, 5);
+  ASSERT_TRUE(samples.ok());
+  GapFillOptions g;
+  g.epsilon = 0.005f * levels.diagonal;
+  g.max_spheres = 16;
+  g.inflation = {0.0f, 0.005f * levels.diagonal};
+  g.shifts = 1;
+  const SphereSet spares;
+  auto two_passes = [&](MedialCache* cache) {
+    SphereSet first = levels.set;
+    EXPECT_TRUE(close_gaps(caster.value(), query.value(), samples.value(), g, spares, first, cache).ok());
+    SphereSet second = first;
+    EXPECT_GT(enforce_budget(samples.value(), g.epsilon, 8, {}, second), 0u);
+    EXPECT_TRUE(close_gaps(caster.value(), query.value(), samples.value(), g, spares, second, cache).ok());
+    return std::pair(first, second);
+  };
+  MedialCache cache;
+  const auto [plain_first, plain_second] = two_passes(nullptr);
+  const auto [cached_first, cached_second] = two_passes(&cache);
+  for (const auto& [a, b] : {std::pair(&plain_first, &cached_first), std::pair(&plain_second, &cached_second)}) {
+    ASSERT_EQ(a->spheres.size(), b->spheres.size());
+    EXPECT_GT(a->spheres.size(), 8u);  // both passes added gap spheres
+    EXPECT_EQ(std::memcmp(a->spheres.data(), b->spheres.data(), a->spheres.size() * sizeof(FittedSphere)), 0);
+    ASSERT_EQ(a->contacts.size(), b->contacts.size());
+    EXPECT_EQ(std::memcmp(a->contacts.data(), b->contacts.data(), a->contacts.size() * sizeof(SurfaceSample)), 0);
+  }
+  ASSERT_EQ(cache.radius.size(), samples.value().points.size());
+  size_t known = 0;
+  for (size_t i = 0; i < cache.radius.size(); ++i) {
+    if (std::isnan(cache.radius[i])) continue;
+    ++known;
+    // A cached medial ball stays inside: its centre is (almost) its radius from the surface.
+    const glm::vec3 centre = samples.value().points[i] - samples.value().normals[i] * cache.radius[i];
+    EXPECT_GE(query.value().distance(centre), 0.998f * cache.radius[i]) << i;
+  }
+  EXPECT_GT(known, 0u);
 }
 
 TEST(BodyFit, TightenedRadiiKeepCoverageAndDefiningPointsAndOnlyShrink) {

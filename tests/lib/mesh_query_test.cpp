@@ -1,5 +1,6 @@
 #include "spherig/mesh_query.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -56,6 +57,27 @@ TEST(MeshQuery, DistanceMatchesBruteForce) {
   std::vector<float> d(points.size());
   q.value().distances(points, d);
   for (size_t i = 0; i < points.size(); ++i) EXPECT_NEAR(d[i], brute_distance(m, points[i]), 1e-5) << i;
+}
+
+// A bounded search answers min(distance, within) bit for bit, also when the nearest
+// triangle is just inside or just outside the bound.
+TEST(MeshQuery, BoundedDistanceIsTheMinimumOfDistanceAndBound) {
+  const TriangleMesh m = test::merged(test::icosphere(2), test::box({0.5f, -2, -0.3f}, {3, -1, 0.4f}));
+  auto q = MeshQuery::build(m);
+  ASSERT_TRUE(q.ok()) << q.error().message;
+  Random random(12);
+  int below = 0, above = 0;
+  for (int i = 0; i < 500; ++i) {
+    const glm::vec3 p(float(random.uniform() * 8 - 4), float(random.uniform() * 8 - 4), float(random.uniform() * 8 - 4));
+    const float d = q.value().distance(p);
+    for (const float within : {float(random.uniform() * 3.0), std::nextafter(d, 0.0f), d, std::nextafter(d, 10.0f)}) {
+      const float bounded = q.value().distance(p, within);
+      EXPECT_EQ(bounded, std::min(d, within)) << i << " within " << within;
+      (d < within ? below : above) += 1;
+    }
+  }
+  EXPECT_GT(below, 400);  // both sides of the bound were tried
+  EXPECT_GT(above, 400);
 }
 
 TEST(MeshQuery, DistanceToBoxFaceEdgeAndCorner) {

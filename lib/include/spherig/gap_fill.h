@@ -55,6 +55,12 @@ struct GapFillStats {
   uint32_t unfixable = 0;  // uncovered samples whose inward ray found no opposite wall
 };
 
+// The medial radii close_gaps found, per sample (NaN: not yet), to share between calls on the
+// same samples, caster, query and epsilon (the refill rounds): a sample often seeds again.
+struct MedialCache {
+  std::vector<float> radius;
+};
+
 // Adds spheres to `set` (appended) by greedy set cover of the uncovered samples. Candidates
 // are the `spares` (e.g. the spheres of disk levels that level selection passed over; added
 // with their own level and defining points) and the medial balls of uncovered samples p
@@ -65,8 +71,10 @@ struct GapFillStats {
 // first (lazy greedy); candidates whose score is not positive are never added; rounds of new
 // candidates follow until the target or the budget is reached. A medial sphere's defining points are p and the covered samples nearest to it (at
 // most max_contacts), all inside it: the radius grows to hold them, by less than epsilon.
+// `cache` (optional) keeps the medial radii for the next call; results do not depend on it.
 Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query, const CoverageSamples& samples,
-                                const GapFillOptions& options, const SphereSet& spares, SphereSet& set);
+                                const GapFillOptions& options, const SphereSet& spares, SphereSet& set,
+                                MedialCache* cache = nullptr);
 
 // Removes spheres until every region is within its budget and the total within max_spheres
 // (0 = unlimited), each time the sphere that alone covers the fewest samples (ties: the

@@ -36,6 +36,9 @@ class MeshQuery {
   // Unsigned distance from `p` to the closest surface point (exact closest point on the
   // triangles); +infinity for a mesh without triangles.
   float distance(const glm::vec3& p) const;
+  // min(distance(p), within), bit for bit: a search bounded by `within` is much cheaper when
+  // only "is the surface nearer than this?" matters.
+  float distance(const glm::vec3& p, float within) const;
   // distance() for each point; `out` must have points.size() entries.
   void distances(std::span<const glm::vec3> points, std::span<float> out) const;
 
