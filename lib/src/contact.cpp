@@ -9,14 +9,26 @@
 
 namespace spherig {
 
+namespace {
+
+// |v|, or 0 when |v|² < FLT_MIN: there the direction is noise (and v / d may overflow).
+float centre_distance(const glm::vec3& v) {
+  const float d2 = glm::dot(v, v);
+  return d2 >= FLT_MIN ? std::sqrt(d2) : 0.0f;
+}
+
+}  // namespace
+
 void sphere_contact_geometry(const glm::vec3& ca, float ra, const glm::vec3& cb, float rb, Contact& out) {
   const glm::vec3 v = cb - ca;
-  const float d2 = glm::dot(v, v);
-  // Below FLT_MIN the direction is noise (and v / d may overflow): treat as coincident.
-  const float d = d2 >= FLT_MIN ? std::sqrt(d2) : 0.0f;
+  const float d = centre_distance(v);
   out.normal = d > 0.0f ? v / d : kFallbackNormal;
   out.depth = ra + rb - d;
   out.point = 0.5f * ((ca + ra * out.normal) + (cb - rb * out.normal));
+}
+
+float sphere_contact_depth(const glm::vec3& ca, float ra, const glm::vec3& cb, float rb) {
+  return ra + rb - centre_distance(cb - ca);
 }
 
 glm::vec3 closest_on_segment(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p) {

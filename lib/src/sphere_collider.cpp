@@ -3,6 +3,7 @@
 #include "spherig/sphere_collider.h"
 
 #include <algorithm>
+#include <bit>
 #include <cfloat>
 #include <cmath>
 #include <cstring>
@@ -106,13 +107,30 @@ glm::vec3 bin_direction(uint32_t bin, uint32_t grid, float u, float v) {
   return glm::normalize(glm::vec3(x, y, z));
 }
 
-glm::vec3 to_frame(const glm::mat4& m, const glm::vec3& v) {
-  // The rows of m⁻¹ · det are the cross products of m's columns.
+namespace {
+
+// The rows of m⁻¹ · det (the cross products of m's columns), then det: 10 floats.
+void inverse_rows(const glm::mat4& m, float* out) {
   const glm::vec3 c0(m[0]), c1(m[1]), c2(m[2]);
   const glm::vec3 r0 = glm::cross(c1, c2), r1 = glm::cross(c2, c0), r2 = glm::cross(c0, c1);
-  const glm::vec3 w(glm::dot(r0, v), glm::dot(r1, v), glm::dot(r2, v));
-  const float det = glm::dot(c0, r0);
+  const float rows[10] = {r0.x, r0.y, r0.z, r1.x, r1.y, r1.z, r2.x, r2.y, r2.z, glm::dot(c0, r0)};
+  std::memcpy(out, rows, sizeof rows);
+}
+
+// to_frame from inverse_rows' floats.
+glm::vec3 apply_rows(const float* rows, const glm::vec3& v) {
+  const glm::vec3 w(glm::dot(glm::vec3(rows[0], rows[1], rows[2]), v), glm::dot(glm::vec3(rows[3], rows[4], rows[5]), v),
+                    glm::dot(glm::vec3(rows[6], rows[7], rows[8]), v));
+  const float det = rows[9];
   return det < 0.0f ? -w : det > 0.0f ? w : glm::vec3(0.0f);
+}
+
+}  // namespace
+
+glm::vec3 to_frame(const glm::mat4& m, const glm::vec3& v) {
+  float rows[10];
+  inverse_rows(m, rows);
+  return apply_rows(rows, v);
 }
 
 // What a self query writes: contacts in kAll order (truncating) and how many it found.
@@ -172,15 +190,27 @@ Result<SphereCollider> SphereCollider::create(std::span<const uint32_t> sphere_r
   }
   c.contact_bound_ = uint32_t(bound);  // <= n(n-1)/2 < 2^31 for n <= kMaxColliderSpheres
   c.filter_ = std::move(filter);
-  c.member_offset_.assign(padded, 0.0f);
+  c.region_words_ = (regions + 63) / 64;
+  c.partner_bits_.assign(size_t(regions) * c.region_words_, 0);
+  for (const RegionPair& p : c.pair_regions_) c.partner_bits_[size_t(p.a) * c.region_words_ + p.b / 64] |= 1ull << (p.b % 64);
+  // Padding regions: lo +inf, hi -inf.
+  const uint32_t blocks = (regions + 3) / 4;
+  c.region_boxes_.assign(24 * size_t(blocks), 0.0f);
+  for (uint32_t k = 0; k < blocks; ++k)
+    for (uint32_t lane = 0; lane < 4; ++lane)
+      for (uint32_t axis = 0; axis < 3; ++axis) {
+        c.region_boxes_[24 * size_t(k) + 4 * axis + lane] = INFINITY;
+        c.region_boxes_[24 * size_t(k) + 4 * (3 + axis) + lane] = -INFINITY;
+      }
+  c.member_offset_.assign(4 * size_t(padded), -0.0f);
+  for (size_t k = 0; k < padded; ++k) c.member_offset_[4 * k + 3] = 0.0f;
   // Padding never touches: inf - x = inf, and reach -inf makes every sum negative.
   c.x_.assign(padded, INFINITY);
   c.y_.assign(padded, INFINITY);
   c.z_.assign(padded, INFINITY);
   c.reach_.assign(padded, -INFINITY);
   c.packed_.assign(4 * size_t(padded), 0.0f);
-  c.region_lo_.assign(4 * size_t(regions), 0.0f);
-  c.region_hi_.assign(4 * size_t(regions), 0.0f);
+  c.soa_ready_.assign(regions, 0);
   c.pairs_.assign(c.pair_regions_.size(), PairState{0, 0.0f, 0, 0});
   c.touched_.assign(c.pair_regions_.size(), 0);
   return c;
@@ -193,12 +223,14 @@ Status SphereCollider::set_offsets(std::span<const float> offsets) {
   for (size_t i = 0; i < offsets.size(); ++i)
     if (!std::isfinite(offsets[i])) return Error{"offsets[" + std::to_string(i) + "]: must be finite"};
   offsets_.assign(offsets.begin(), offsets.end());
-  for (size_t k = 0; k < members_.size(); ++k) member_offset_[k] = members_[k] == kNoId ? 0.0f : offsets_[members_[k]];
+  for (size_t k = 0; k < members_.size(); ++k) member_offset_[4 * k + 3] = members_[k] == kNoId ? 0.0f : offsets_[members_[k]];
   grid_ = 0;
   table_.clear();
   borrowed_table_ = {};
   frame_slots_.clear();
   frame_bound_ = 0;
+  frame_rows_.clear();
+  frame_stamp_.clear();
   return {};
 }
 
@@ -228,17 +260,29 @@ Status SphereCollider::set_direction_offsets(std::span<const float> table, uint3
   else table_.assign(table.begin(), table.end());
   frame_slots_.assign(frame_slots.begin(), frame_slots.end());
   for (uint32_t f : frame_slots_) frame_bound_ = std::max(frame_bound_, f + 1);
+  frame_rows_.assign(10 * size_t(frame_bound_), 0.0f);
+  frame_stamp_.assign(frame_bound_, 0);
+  query_stamp_ = 0;
   return {};
 }
 
-bool SphereCollider::touch_directional(uint32_t a, uint32_t b, const Sink& sink) const {
+const float* SphereCollider::frame_rows(uint32_t f, const Sink& sink) {
+  float* rows = &frame_rows_[10 * size_t(f)];
+  if (frame_stamp_[f] != query_stamp_) {
+    inverse_rows(sink.frames[f], rows);
+    frame_stamp_[f] = query_stamp_;
+  }
+  return rows;
+}
+
+bool SphereCollider::touch_directional(uint32_t a, uint32_t b, const Sink& sink) {
   const Sphere& sa = sink.spheres[a];
   const Sphere& sb = sink.spheres[b];
   const glm::vec3 v = sb.center - sa.center;
   const size_t bins = size_t(grid_) * grid_;
   const std::span<const float> table = direction_offsets();
-  const float oa = table[a * bins + direction_bin(to_frame(sink.frames[frame_slots_[a]], v), grid_)];
-  const float ob = table[b * bins + direction_bin(to_frame(sink.frames[frame_slots_[b]], -v), grid_)];
+  const float oa = table[a * bins + direction_bin(apply_rows(frame_rows(frame_slots_[a], sink), v), grid_)];
+  const float ob = table[b * bins + direction_bin(apply_rows(frame_rows(frame_slots_[b], sink), -v), grid_)];
   // Each side's r + o + margin / 2, as the sweep's reach.
   const float sum = (sa.radius + oa + sink.half_margin) + (sb.radius + ob + sink.half_margin);
   return sum >= 0.0f && glm::dot(v, v) <= sum * sum;
@@ -247,41 +291,53 @@ bool SphereCollider::touch_directional(uint32_t a, uint32_t b, const Sink& sink)
 bool SphereCollider::sweep(uint32_t slot, bool cull, Sink& sink) {
   const SlotRange& s = slot_ranges_[slot];
   const uint32_t rb = pair_regions_[slot].b;
-  const F4 other_lo = load4(&region_lo_[4 * size_t(rb)]), other_hi = load4(&region_hi_[4 * size_t(rb)]);
   const float* x = x_.data();
   const float* y = y_.data();
   const float* z = z_.data();
   const float* reach = reach_.data();
+  const float* packed = packed_.data();
+  if (!soa_ready_[rb]) {  // the higher side as structure of arrays (its padding is set at create)
+    for (uint32_t k = s.b0; k < region_end_[rb]; ++k) {
+      const F4 p = load4(packed + 4 * size_t(k));
+      x_[k] = p[0], y_[k] = p[1], z_[k] = p[2], reach_[k] = p[3];
+    }
+    soa_ready_[rb] = 1;
+  }
+  const float* box = &region_boxes_[24 * size_t(rb / 4) + rb % 4];
+  const F4 other_lo = {box[0], box[4], box[8], 0.0f}, other_hi = {box[12], box[16], box[20], 0.0f};
   for (uint32_t i = s.a0; i < s.a1; ++i) {
+    const F4 v = load4(packed + 4 * size_t(i));
     if (cull) {  // this sphere's box, widened like the region boxes
-      const F4 v = load4(&packed_[4 * size_t(i)]);
       const F4 h = F4{} + std::max(v[3], 0.0f);
       const F4 half = h + kSlack * (abs4(v) + h);
       if (!overlap4(v - half, v + half, other_lo, other_hi)) continue;
     }
-    // Exact test against the whole other side, four at a time (the side is padded): any hit?
-    const F4 xi = F4{} + x[i], yi = F4{} + y[i], zi = F4{} + z[i], ri = F4{} + reach[i];
-    I4 any = {};
-    for (uint32_t j = s.b0; j < s.b1; j += 4) {
-      const F4 dx = load4(x + j) - xi, dy = load4(y + j) - yi, dz = load4(z + j) - zi, sum = load4(reach + j) + ri;
-      any |= (dx * dx + dy * dy + dz * dz <= sum * sum) & (sum >= 0.0f);
-    }
-    if (!(any[0] | any[1] | any[2] | any[3])) continue;
-    for (uint32_t j = s.b0; j < s.b1; ++j) {
-      const float dx = x[j] - x[i], dy = y[j] - y[i], dz = z[j] - z[i], sum = reach[j] + reach[i];
-      if (!(dx * dx + dy * dy + dz * dz <= sum * sum && sum >= 0.0f)) continue;
-      const uint32_t a = std::min(members_[i], members_[j]), b = std::max(members_[i], members_[j]);
-      if (grid_ != 0 && !touch_directional(a, b, sink)) continue;
-      if (!record(slot, a, b, sink)) return false;
+    // Exact test against the whole other side, four at a time (the side is padded); the
+    // lanes that hit, in id order.
+    const F4 xi = F4{} + v[0], yi = F4{} + v[1], zi = F4{} + v[2], ri = F4{} + v[3];
+    for (uint32_t j0 = s.b0; j0 < s.b1; j0 += 4) {
+      const F4 dx = load4(x + j0) - xi, dy = load4(y + j0) - yi, dz = load4(z + j0) - zi, sum = load4(reach + j0) + ri;
+      const I4 hit = (dx * dx + dy * dy + dz * dz <= sum * sum) & (sum >= 0.0f);
+      if (!(hit[0] | hit[1] | hit[2] | hit[3])) continue;
+      for (uint32_t lane = 0; lane < 4; ++lane) {
+        if (!hit[lane]) continue;
+        const uint32_t j = j0 + lane;
+        const uint32_t a = std::min(members_[i], members_[j]), b = std::max(members_[i], members_[j]);
+        if (grid_ != 0 && !touch_directional(a, b, sink)) continue;
+        if (!record(slot, a, b, sink)) return false;
+      }
     }
   }
   return true;
 }
 
 bool SphereCollider::record(uint32_t slot, uint32_t a, uint32_t b, Sink& sink) {
-  Contact c;
-  sphere_contact_geometry(sink.spheres[a].center, sink.spheres[a].radius, sink.spheres[b].center,
-                          sink.spheres[b].radius, c);
+  const Sphere& sa = sink.spheres[a];
+  const Sphere& sb = sink.spheres[b];
+  const bool deepest_only = sink.mode == ContactMode::kDeepestPerRegionPair;
+  Contact c;  // only its depth when only the deepest is wanted (its geometry comes at the end)
+  if (deepest_only) c.depth = sphere_contact_depth(sa.center, sa.radius, sb.center, sb.radius);
+  else sphere_contact_geometry(sa.center, sa.radius, sb.center, sb.radius, c);
   PairState& p = pairs_[slot];
   if (p.count == 0) {
     touched_[touched_count_++] = slot;
@@ -290,7 +346,7 @@ bool SphereCollider::record(uint32_t slot, uint32_t a, uint32_t b, Sink& sink) {
     p = {p.count, c.depth, a, b};
   }
   ++p.count;
-  if (sink.mode == ContactMode::kDeepestPerRegionPair) return true;
+  if (deepest_only) return true;
   ++sink.found;
   if (sink.written < sink.contacts.size()) {
     c.a = a, c.b = b, c.region_a = regions_[a], c.region_b = regions_[b];
@@ -309,38 +365,39 @@ Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spher
                  std::to_string(frame_bound_)};
   const uint32_t regions = filter_.region_count();
   const float half_margin = 0.5f * query.margin;
-  // Gather by region into the arrays, validating without branches and boxing each region.
+  // Gather by region into 4-float rows (x, y, z, reach), validating without branches (centre
+  // in ±FLT_MAX, radius in [0, FLT_MAX]: NaN fails both) and boxing each region.
   const Sphere* in = spheres.data();
   const uint32_t* members = members_.data();
   const float* member_offset = member_offset_.data();
-  float* __restrict x = x_.data();
-  float* __restrict y = y_.data();
-  float* __restrict z = z_.data();
-  float* __restrict reach = reach_.data();
   float* __restrict packed = packed_.data();
-  I4 finite_all = ~I4{};
-  bool radii_ok = true;
-  const F4 big = F4{} + FLT_MAX;
+  float* __restrict boxes = region_boxes_.data();
+  const F4 lowest = {-FLT_MAX, -FLT_MAX, -FLT_MAX, 0.0f}, highest = F4{} + FLT_MAX;
+  const F4 margin4 = {-0.0f, -0.0f, -0.0f, half_margin};  // x + -0 = x for every x
+  I4 valid = ~I4{};
   for (uint32_t r = 0; r < regions; ++r) {
     F4 lo = F4{} + FLT_MAX, hi = F4{} - FLT_MAX;
-    for (uint32_t k = region_begin_[r]; k < region_end_[r]; ++k) {
-      const Sphere& sphere = in[members[k]];
-      const F4 v = load4(&sphere.center.x);
-      finite_all &= abs4(v) <= big;
-      radii_ok &= sphere.radius >= 0.0f;
-      const float rk = sphere.radius + member_offset[k] + half_margin;
-      x[k] = sphere.center.x, y[k] = sphere.center.y, z[k] = sphere.center.z, reach[k] = rk;
-      store4(packed + 4 * size_t(k), F4{sphere.center.x, sphere.center.y, sphere.center.z, rk});
-      const F4 h = F4{} + std::max(rk, 0.0f);
+    for (uint32_t k = region_begin_[r], end = region_end_[r]; k < end; ++k) {
+      const F4 v = load4(&in[members[k]].center.x);
+      valid &= (v >= lowest) & (v <= highest);
+      const F4 p = (v + load4(member_offset + 4 * size_t(k))) + margin4;  // reach = (r + o) + margin / 2
+      store4(packed + 4 * size_t(k), p);
+      const F4 h = F4{} + std::max(p[3], 0.0f);
       lo = min4(lo, v - h);
       hi = max4(hi, v + h);
     }
     const F4 slack = kSlack * max4(abs4(lo), abs4(hi));  // |c| + h per lane, over the region
-    store4(&region_lo_[4 * size_t(r)], lo - slack);
-    store4(&region_hi_[4 * size_t(r)], hi + slack);
+    lo -= slack;
+    hi += slack;
+    float* box = boxes + 24 * size_t(r / 4) + r % 4;
+    box[0] = lo[0], box[4] = lo[1], box[8] = lo[2], box[12] = hi[0], box[16] = hi[1], box[20] = hi[2];
   }
-  if (!(finite_all[0] & finite_all[1] & finite_all[2] & finite_all[3]) || !radii_ok)
-    return Error{check_spheres(spheres, "spheres").message()};
+  if (!(valid[0] & valid[1] & valid[2] & valid[3])) return Error{check_spheres(spheres, "spheres").message()};
+  std::memset(soa_ready_.data(), 0, soa_ready_.size());
+  if (grid_ != 0 && ++query_stamp_ == 0) {  // wrapped: forget every stamp
+    std::fill(frame_stamp_.begin(), frame_stamp_.end(), 0u);
+    query_stamp_ = 1;
+  }
 
   Sink sink{spheres, contacts, query.mode, query.frames.data(), half_margin};
   if (broad_phase_ == BroadPhase::kAllPairs) {
@@ -364,14 +421,37 @@ Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spher
           record(slot, a, b, sink);  // a kAny stop is seen by stopped()
         }
     }
+  } else if (broad_phase_ == BroadPhase::kAllowedPairs) {
+    for (uint32_t slot = 0; slot < pair_regions_.size(); ++slot)
+      if (!sweep(slot, false, sink)) break;
   } else {
-    const bool cull = broad_phase_ == BroadPhase::kRegionBoxes;
-    for (uint32_t slot = 0; slot < pair_regions_.size(); ++slot) {
-      const size_t ra = 4 * size_t(pair_regions_[slot].a), rb = 4 * size_t(pair_regions_[slot].b);
-      if (cull && !overlap4(load4(&region_lo_[ra]), load4(&region_hi_[ra]), load4(&region_lo_[rb]),
-                            load4(&region_hi_[rb])))
-        continue;
-      if (!sweep(slot, cull, sink)) break;
+    // Per region a, its box against the boxes of every region above it, four at a time: the
+    // overlapping ones that are tested, in (a, b) order = slot order.
+    const uint32_t words = region_words_;
+    const uint32_t blocks = (regions + 3) / 4;
+    bool go = true;
+    for (uint32_t a = 0; a < regions && go; ++a) {
+      const float* abox = boxes + 24 * size_t(a / 4) + a % 4;
+      const F4 alx = F4{} + abox[0], aly = F4{} + abox[4], alz = F4{} + abox[8];
+      const F4 ahx = F4{} + abox[12], ahy = F4{} + abox[16], ahz = F4{} + abox[20];
+      const uint64_t* partners = &partner_bits_[size_t(a) * words];
+      for (uint32_t w = (a + 1) / 64; w < words && go; ++w) {
+        uint64_t bits = partners[w];
+        if (bits == 0) continue;
+        uint64_t overlap = 0;
+        const uint32_t k_end = std::min(blocks, 16 * (w + 1));
+        for (uint32_t k = std::max(16 * w, (a + 1) / 4); k < k_end; ++k) {
+          const float* b = boxes + 24 * size_t(k);
+          const I4 m = (alx <= load4(b + 12)) & (load4(b) <= ahx) & (aly <= load4(b + 16)) & (load4(b + 4) <= ahy) &
+                       (alz <= load4(b + 20)) & (load4(b + 8) <= ahz);
+          const uint64_t m4 = uint64_t(m[0] & 1) | uint64_t(m[1] & 2) | uint64_t(m[2] & 4) | uint64_t(m[3] & 8);
+          overlap |= m4 << (4 * (k % 16));
+        }
+        for (bits &= overlap; bits != 0 && go; bits &= bits - 1) {
+          const uint32_t b = 64 * w + uint32_t(std::countr_zero(bits));
+          go = sweep(pair_slot_[size_t(a) * regions + b], true, sink);
+        }
+      }
     }
   }
 

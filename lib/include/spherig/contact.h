@@ -58,6 +58,8 @@ struct RegionPairContact {
 // Geometry of the contact between balls (ca, ra) and (cb, rb): depth, normal and point as in
 // Contact (point = (ca + ra n + cb - rb n) / 2). Valid for any distance; ids are left alone.
 void sphere_contact_geometry(const glm::vec3& ca, float ra, const glm::vec3& cb, float rb, Contact& out);
+// Only the depth of that contact, bit-equal to sphere_contact_geometry's.
+float sphere_contact_depth(const glm::vec3& ca, float ra, const glm::vec3& cb, float rb);
 
 // The point of segment [p0, p1] closest to p (p0 for a degenerate segment).
 glm::vec3 closest_on_segment(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p);

@@ -157,7 +157,9 @@ class SphereCollider {
   };
   struct Sink;  // what a self query writes (sphere_collider.cpp)
   // Spheres a < b in contact under the direction offsets (the reference and the sweep's last test).
-  bool touch_directional(uint32_t a, uint32_t b, const Sink& sink) const;
+  bool touch_directional(uint32_t a, uint32_t b, const Sink& sink);
+  // This query's rows of frame f's inverse (to_frame), computed on first use.
+  const float* frame_rows(uint32_t f, const Sink& sink);
   // Tests every sphere of slot's lower region (with kRegionBoxes: those whose box meets the
   // other region's box) against every sphere of the higher one; false when a kAny query stops.
   bool sweep(uint32_t slot, bool cull, Sink& sink);
@@ -181,12 +183,23 @@ class SphereCollider {
   // Members: the spheres by region in ascending id, each region padded to a multiple of 4 with
   // members that never touch (id kNoId, centre +inf, reach -inf).
   std::vector<uint32_t> members_, region_begin_, region_end_;  // region_end_: real members
-  std::vector<float> member_offset_;                            // offsets_ in members_ order
-  // Per-query scratch, sized at create, in members_ order: centre and reach (r + offset +
-  // margin / 2) as structure of arrays and as 4-float rows (x, y, z, reach); each region's box
-  // (4-float rows lo, hi: centre ± reach with rounding slack).
-  std::vector<float> x_, y_, z_, reach_, packed_;
-  std::vector<float> region_lo_, region_hi_;
+  std::vector<float> member_offset_;  // 4-float rows (-0, -0, -0, offset) in members_ order
+  // Per region: the regions above it it is tested against (one bit per region, `region_words_`
+  // 64-bit words a row), and its box in 4-region blocks of lo x, y, z, hi x, y, z (padding
+  // regions never overlap).
+  uint32_t region_words_ = 0;
+  std::vector<uint64_t> partner_bits_;
+  std::vector<float> region_boxes_;
+  // Per-query scratch, sized at create, in members_ order: 4-float rows (x, y, z, reach: r +
+  // offset + margin / 2) and, filled per region when a sweep first needs that region as its
+  // higher side, the same as structure of arrays.
+  std::vector<float> packed_, x_, y_, z_, reach_;
+  std::vector<uint8_t> soa_ready_;  // per region, this query
+  // Direction offsets: per frame slot, the rows of its inverse (10 floats) and the query that
+  // computed them (query_stamp_).
+  std::vector<float> frame_rows_;
+  std::vector<uint32_t> frame_stamp_;
+  uint32_t query_stamp_ = 0;
   std::vector<PairState> pairs_;
   // Slots with contacts this query, in slot order: the first touched_count_ of touched_. Sized
   // (not reserved) at create, so a copied collider keeps room for every slot.
