@@ -82,7 +82,11 @@ constexpr float kSlack = 1e-5f;
 
 }  // namespace
 
-uint32_t direction_bin(const glm::vec3& v, uint32_t grid) {
+namespace {
+
+// direction_bin's body, forced inline into the pair test (a call per side costs as much as the
+// arithmetic; GCC -O2 keeps these as calls otherwise).
+[[gnu::always_inline]] inline uint32_t bin_of(const glm::vec3& v, uint32_t grid) {
   const float l1 = std::abs(v.x) + std::abs(v.y) + std::abs(v.z);
   if (!(l1 > 0.0f) || !(l1 <= FLT_MAX)) return 0;
   float px = v.x / l1, py = v.y / l1;
@@ -96,6 +100,10 @@ uint32_t direction_bin(const glm::vec3& v, uint32_t grid) {
   const uint32_t j = std::min(uint32_t(std::max((py + 1.0f) * 0.5f * g, 0.0f)), grid - 1);
   return j * grid + i;
 }
+
+}  // namespace
+
+uint32_t direction_bin(const glm::vec3& v, uint32_t grid) { return bin_of(v, grid); }
 
 glm::vec3 bin_direction(uint32_t bin, uint32_t grid, float u, float v) {
   const float px = 2.0f * (float(bin % grid) + u) / float(grid) - 1.0f;
@@ -118,11 +126,21 @@ void inverse_rows(const glm::mat4& m, float* out) {
 }
 
 // to_frame from inverse_rows' floats.
-glm::vec3 apply_rows(const float* rows, const glm::vec3& v) {
+[[gnu::always_inline]] inline glm::vec3 apply_rows(const float* rows, const glm::vec3& v) {
   const glm::vec3 w(glm::dot(glm::vec3(rows[0], rows[1], rows[2]), v), glm::dot(glm::vec3(rows[3], rows[4], rows[5]), v),
                     glm::dot(glm::vec3(rows[6], rows[7], rows[8]), v));
   const float det = rows[9];
   return det < 0.0f ? -w : det > 0.0f ? w : glm::vec3(0.0f);
+}
+
+// Which of a sphere's 5 offset bounds holds the bin of frame direction w: 0 to 3 by the signs
+// of x and y (1: x >= 0, 2: y >= 0), the quadrant of the octahedral square whose bins it can
+// fall in; 4 (all bins) when a negative x or y is so small against |w|₁ that direction_bin's
+// quotient may be -0, which the fold of the lower half sends to the positive side.
+[[gnu::always_inline]] inline uint32_t quadrant(const glm::vec3& w) {
+  const float tiny = (std::abs(w.x) + std::abs(w.y) + std::abs(w.z)) * 0x1p-100f;
+  if ((w.x < 0.0f && !(w.x < -tiny)) || (w.y < 0.0f && !(w.y < -tiny))) return 4;
+  return (w.x < 0.0f ? 0u : 1u) + (w.y < 0.0f ? 0u : 2u);
 }
 
 }  // namespace
@@ -228,6 +246,7 @@ Status SphereCollider::set_offsets(std::span<const float> offsets) {
   table_.clear();
   borrowed_table_ = {};
   frame_slots_.clear();
+  quadrant_max_.clear();
   frame_bound_ = 0;
   frame_rows_.clear();
   frame_stamp_.clear();
@@ -260,6 +279,23 @@ Status SphereCollider::set_direction_offsets(std::span<const float> table, uint3
   else table_.assign(table.begin(), table.end());
   frame_slots_.assign(frame_slots.begin(), frame_slots.end());
   for (uint32_t f : frame_slots_) frame_bound_ = std::max(frame_bound_, f + 1);
+  // A non-negative x gives a column >= grid / 2 (the quotient is >= 0, folded or not), a
+  // negative one <= grid / 2; rows likewise with y. Bin 0 (the zero or a non-finite
+  // direction) is in every quadrant.
+  quadrant_max_.assign(5 * n, 0.0f);
+  const uint32_t half = grid / 2;
+  for (size_t i = 0; i < n; ++i) {
+    const float* own = &table[i * bins];
+    for (uint32_t q = 0; q < 4; ++q) {
+      const uint32_t c0 = q & 1 ? half : 0, c1 = q & 1 ? grid - 1 : std::min(half, grid - 1);
+      const uint32_t r0 = q & 2 ? half : 0, r1 = q & 2 ? grid - 1 : std::min(half, grid - 1);
+      float m = own[0];
+      for (uint32_t r = r0; r <= r1; ++r)
+        for (uint32_t c = c0; c <= c1; ++c) m = std::max(m, own[r * grid + c]);
+      quadrant_max_[5 * i + q] = m;
+    }
+    quadrant_max_[5 * i + 4] = largest[i];
+  }
   frame_rows_.assign(10 * size_t(frame_bound_), 0.0f);
   frame_stamp_.assign(frame_bound_, 0);
   query_stamp_ = 0;
@@ -281,11 +317,19 @@ bool SphereCollider::touch_directional(uint32_t a, uint32_t b, const Sink& sink)
   const glm::vec3 v = sb.center - sa.center;
   const size_t bins = size_t(grid_) * grid_;
   const std::span<const float> table = direction_offsets();
-  const float oa = table[a * bins + direction_bin(apply_rows(frame_rows(frame_slots_[a], sink), v), grid_)];
-  const float ob = table[b * bins + direction_bin(apply_rows(frame_rows(frame_slots_[b], sink), -v), grid_)];
+  const glm::vec3 wa = apply_rows(frame_rows(frame_slots_[a], sink), v);
+  const glm::vec3 wb = apply_rows(frame_rows(frame_slots_[b], sink), -v);
+  const float d2 = glm::dot(v, v);
+  // First each side's bound over the quadrant of its direction: >= its bin's offset, so this
+  // sum is >= the rule's (float addition is monotonic) and a pair it rejects, the rule does.
+  const float qa = quadrant_max_[5 * size_t(a) + quadrant(wa)], qb = quadrant_max_[5 * size_t(b) + quadrant(wb)];
+  const float bound = (sa.radius + qa + sink.half_margin) + (sb.radius + qb + sink.half_margin);
+  if (!(bound >= 0.0f && d2 <= bound * bound)) return false;
+  const float oa = table[a * bins + bin_of(wa, grid_)];
+  const float ob = table[b * bins + bin_of(wb, grid_)];
   // Each side's r + o + margin / 2, as the sweep's reach.
   const float sum = (sa.radius + oa + sink.half_margin) + (sb.radius + ob + sink.half_margin);
-  return sum >= 0.0f && glm::dot(v, v) <= sum * sum;
+  return sum >= 0.0f && d2 <= sum * sum;
 }
 
 bool SphereCollider::sweep(uint32_t slot, bool cull, Sink& sink) {
@@ -382,7 +426,7 @@ Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spher
       valid &= (v >= lowest) & (v <= highest);
       const F4 p = (v + load4(member_offset + 4 * size_t(k))) + margin4;  // reach = (r + o) + margin / 2
       store4(packed + 4 * size_t(k), p);
-      const F4 h = F4{} + std::max(p[3], 0.0f);
+      const F4 h = max4(F4{} + p[3], F4{});
       lo = min4(lo, v - h);
       hi = max4(hi, v + h);
     }

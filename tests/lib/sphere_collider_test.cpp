@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <map>
 #include <tuple>
 #include <vector>
@@ -659,6 +660,58 @@ TEST(SphereCollider, DirectionOffsetsMatchTheRuleByBruteForceInEveryBroadPhase) 
       for (size_t i = 0; i < r.contacts.size(); ++i) EXPECT_TRUE(same_bits(r.contacts[i], results[0].contacts[i]));
     }
   }
+}
+
+// The rule by definition for spheres 0 < 1 of `l` (direction_bin of to_frame, as documented).
+bool direction_rule(const SphereLayout& l, std::span<const float> table, uint32_t grid,
+                    std::span<const glm::mat4> frames) {
+  const glm::vec3 v = l.spheres[1].center - l.spheres[0].center;
+  const uint32_t bins = grid * grid;
+  const float oa = table[direction_bin(to_frame(frames[0], v), grid)];
+  const float ob = table[bins + direction_bin(to_frame(frames[1], -v), grid)];
+  const float sum = (l.spheres[0].radius + oa) + (l.spheres[1].radius + ob);
+  return sum >= 0.0f && glm::dot(v, v) <= sum * sum;
+}
+
+TEST(SphereCollider, DirectionOffsetsDecideAsTheRuleOnAxesZerosAndDegenerateFrames) {
+  // The collider rejects a pair against per-quadrant bounds before it looks bins up; the bins
+  // on the quadrants' edges (axes, signed zeros, a y so small that its quotient is -0 and the
+  // lower half's fold moves it across, the zero direction's bin 0) must still decide. Each
+  // sphere reaches 0.3 in the bin that faces the other and -0.4 everywhere else, so a wrong
+  // bound loses the contact at 2.55 apart; at 2.65 there is none.
+  const float tiny = std::numeric_limits<float>::denorm_min();
+  const std::vector<glm::vec3> directions = {
+      {1, 0, 0},  {-1, 0, 0}, {0, 1, 0},     {0, -1, 0},  {0, 0, 1},   {0, 0, -1},     {-0.0f, 1, -1},
+      {1, -0.0f, -1}, {1, -tiny, -1}, {-tiny, 1, -1}, {-tiny, -tiny, -1}, {1, 1, 1}, {-1, -1, -1},
+      {0.3f, -0.2f, -0.9f}, {-0.7f, 0.1f, 0.2f}, {0, 0, 0}};
+  glm::mat4 mirror = glm::scale(glm::mat4(1.0f), glm::vec3(-1.0f, 1.0f, 1.0f)), flat(1.0f);
+  flat[2] = glm::vec4(0.0f);
+  const glm::mat4 turned = glm::rotate(glm::mat4(1.0f), 2.0f, glm::normalize(glm::vec3(1, 2, 3)));
+  const std::vector<std::vector<glm::mat4>> frame_sets = {
+      {glm::mat4(1.0f), glm::mat4(1.0f)}, {mirror, turned}, {flat, glm::mat4(1.0f)}, {turned, flat}};
+  const std::vector<uint32_t> slots = {0, 1};
+  uint32_t contacts = 0;
+  for (uint32_t grid : {1u, 2u, 5u, 16u}) {
+    for (const std::vector<glm::mat4>& frames : frame_sets) {
+      for (const glm::vec3& u : directions) {
+        for (float apart : {2.55f, 2.65f}) {
+          const float scale = glm::length(u) > 0.0f ? apart / glm::length(u) : 0.0f;
+          SphereLayout l = two({{0, 0, 0}, 1.0f}, {u * scale, 1.0f});
+          if (scale > 0.0f && u.y == -tiny) l.spheres[1].center.y = -tiny;  // keep the subnormal
+          const glm::vec3 v = l.spheres[1].center;
+          const std::vector<float> table = one_bin_table(
+              grid, {{to_frame(frames[0], v), 0.3f}, {to_frame(frames[1], -v), 0.3f}}, -0.4f);
+          SphereCollider c = make_collider(l);
+          ASSERT_TRUE(c.set_direction_offsets(table, grid, slots).ok());
+          const bool expected = direction_rule(l, table, grid, frames);
+          EXPECT_EQ(run(c, l.spheres, {.frames = frames}).contacts.size(), expected ? 1u : 0u)
+              << "grid " << grid << " direction " << u.x << " " << u.y << " " << u.z << " apart " << apart;
+          contacts += expected;
+        }
+      }
+    }
+  }
+  EXPECT_GT(contacts, 100u);  // the test decides something
 }
 
 TEST(SphereCollider, RejectsBadDirectionOffsets) {

@@ -175,6 +175,9 @@ class SphereCollider {
   std::vector<float> table_;          // sphere × grid² offsets (a copy)
   std::span<const float> borrowed_table_;  // or the caller's (set_direction_offsets' borrow)
   std::vector<uint32_t> frame_slots_;  // per sphere
+  // Per sphere, 5 bounds of its offset: the largest over each quadrant's bins (direction_bin
+  // quadrant), then over all bins; a pair fails against them before any bin is looked up.
+  std::vector<float> quadrant_max_;
   uint32_t frame_bound_ = 0;           // 1 + the largest frame slot
   std::vector<uint32_t> pair_slot_;     // region × region -> summary slot, kNoId if not tested
   std::vector<RegionPair> pair_regions_;  // per slot, in (a, b) order
