@@ -5,7 +5,7 @@
 // Broad phase: a two-level box hierarchy refitted per frame (van den Bergen, "Efficient
 // collision detection of complex deformable models using AABB trees", JGT 1997), whose top
 // level is the regions, the unit the filter works on; below it the allowed region pairs are
-// compiled once into contiguous blocks (spheres stored by region, structure of arrays) that the
+// compiled once into contiguous blocks (spheres by region, 4-float rows; swept sides as arrays) that the
 // narrow phase sweeps with branch-free, vectorisable loops. Sort and sweep on the axis of
 // largest centre variance (I-COLLIDE, Cohen et al., I3D 1995) was measured 11x slower at 200
 // spheres and 36x at 1000 in collision_benchmark before it was removed: on any axis a body
