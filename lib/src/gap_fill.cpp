@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 #include <numeric>
 #include <tuple>
 
@@ -209,9 +210,9 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
   stats.coverage_before = share();
   std::vector<char> tried(n, 0);  // samples that already seeded a candidate
   // The medial ball of a sample depends on nothing that changes between calls.
-  std::vector<float> none;
-  std::vector<float>& medial = cache ? cache->radius : none;
-  if (cache && medial.size() != n) medial.assign(n, std::numeric_limits<float>::quiet_NaN());
+  MedialCache own;
+  std::vector<float>& medial = (cache ? *cache : own).radius;
+  if (medial.size() != n) medial.assign(n, std::numeric_limits<float>::quiet_NaN());
   const float nudge = std::max(options.epsilon, 1e-6f) * 1e-3f;
   bool first_round = true;
   while (share() < options.coverage_target && budget_left()) {
@@ -234,13 +235,12 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
       tried[i] = 1;
       for (uint32_t shift = 0; shift <= options.shifts; ++shift) {
         const glm::vec3 p = samples.points[i], nrm = samples.normals[i];
-        float r = medial.empty() ? std::numeric_limits<float>::quiet_NaN() : medial[i];
+        float r = medial[i];
         if (std::isnan(r)) {
           Ray ray{p - nrm * nudge, -nrm};
           RayHit hit;
           caster.cast(kAnyRegion, std::span(&ray, 1), std::span(&hit, 1), RayBatching::kSingle);
-          r = hit.hit() ? medial_radius(query, p, nrm, 0.5f * hit.distance) : 0.0f;
-          if (!medial.empty()) medial[i] = r;
+          r = medial[i] = hit.hit() ? medial_radius(query, p, nrm, 0.5f * hit.distance) : 0.0f;
         }
         if (!(r > 0.0f)) {
           stats.unfixable += shift == 0 ? 1 : 0;
@@ -460,7 +460,7 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
   std::vector<float> weight;
   {
     Random rng(options.seed);
-    const double ball = 4.0 / 3.0 * 3.14159265358979323846 * double(h) * h * h;
+    const double ball = 4.0 / 3.0 * std::numbers::pi * double(h) * h * h;
     for (size_t i = 0; i < n; ++i) {
       glm::vec3 u;
       do u = glm::vec3(float(rng.uniform()), float(rng.uniform()), float(rng.uniform())) * 2.0f - 1.0f;

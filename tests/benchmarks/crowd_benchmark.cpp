@@ -280,6 +280,7 @@ BENCHMARK(BM_Crowd)
 void BM_Ceiling(benchmark::State& state) {
   const uint32_t threads = uint32_t(state.range(0)), items = 1000;
   tbb::task_arena arena{static_cast<int>(threads)};
+  tbb::affinity_partitioner partitioner;  // as CrowdUpdater's
   struct alignas(64) Slot { double value = 0.0; };
   std::vector<Slot> out(items);
   for (auto _ : state) {
@@ -292,7 +293,7 @@ void BM_Ceiling(benchmark::State& state) {
             for (int k = 0; k < 8; ++k) x[k] = x[k] * 0.9999999 + 1e-7;
           out[i].value = x[0] + x[7];
         }
-      });
+      }, partitioner);
     });
     benchmark::DoNotOptimize(out.data());
   }
@@ -322,19 +323,15 @@ BENCHMARK(BM_OneCharacter)->ArgName("query")->Arg(0)->Arg(1)->Unit(benchmark::kM
 class CrowdReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
-    // With repetitions, the fastest one: the least disturbed by whatever else the host runs.
+    // Every repetition is kept: the tables print the fastest (the least disturbed by whatever
+    // else the host runs) and the median.
     for (const Run& run : runs) {
       if (run.error_occurred || run.run_type != Run::RT_Iteration) continue;
       const std::string& name = run.benchmark_name();
-      if (name.rfind("BM_OneCharacter", 0) == 0) keep_min(one_, name, run.GetAdjustedCPUTime());
-      if (name.rfind("BM_Ceiling", 0) == 0) {
-        keep_min(ceiling_, name, run.real_accumulated_time / double(run.iterations));
-        samples_[name].push_back(run.real_accumulated_time / double(run.iterations));
-      }
-      if (run.counters.count("characters")) {
-        samples_[name].push_back(per_character(run));
-        if (keep_min(per_char_, name, per_character(run))) cpu_[name] = run.counters.at("cpu_us_per_char").value;
-      }
+      if (name.rfind("BM_OneCharacter", 0) == 0) samples_[name].push_back({run.GetAdjustedCPUTime(), run.GetAdjustedCPUTime()});
+      if (name.rfind("BM_Ceiling", 0) == 0) samples_[name].push_back({run.real_accumulated_time / double(run.iterations), 0.0});
+      if (run.counters.count("characters"))
+        samples_[name].push_back({per_character(run), run.counters.at("cpu_us_per_char").value});
     }
     ConsoleReporter::ReportRuns(runs);
   }
@@ -351,30 +348,29 @@ class CrowdReporter : public benchmark::ConsoleReporter {
         std::printf("%10s %11s %11s %7s %11s %11s %13s %13s %13s\n", "characters", "1T chars/s", "2T chars/s", "2T/1T",
                     "1T us/char", "2T us/char", "1T CPU us/ch", "2T CPU us/ch", "2T/1T median");
         for (int n : {1, 10, 100, 1000}) {
-          const double t1 = lookup(per_char_, 1, n, layout, in_tasks), t2 = lookup(per_char_, 2, n, layout, in_tasks);
-          if (t1 <= 0 || t2 <= 0) continue;
-          std::printf("%10d %11.0f %11.0f %7.2f %11.1f %11.1f %13.1f %13.1f %13.2f\n", n, 1e6 / t1, 1e6 / t2, t1 / t2,
-                      t1, t2, lookup(cpu_, 1, n, layout, in_tasks), lookup(cpu_, 2, n, layout, in_tasks),
+          const Sample one = fastest(crowd_name(1, n, layout, in_tasks)), two = fastest(crowd_name(2, n, layout, in_tasks));
+          if (one.real <= 0 || two.real <= 0) continue;
+          std::printf("%10d %11.0f %11.0f %7.2f %11.1f %11.1f %13.1f %13.1f %13.2f\n", n, 1e6 / one.real,
+                      1e6 / two.real, one.real / two.real, one.real, two.real, one.cpu, two.cpu,
                       median(crowd_name(1, n, layout, in_tasks)) / median(crowd_name(2, n, layout, in_tasks)));
         }
-        const double base = lookup(per_char_, 1, 1, layout, in_tasks);
-        const double big = lookup(per_char_, 1, 1000, layout, in_tasks);
-        const double cbase = lookup(cpu_, 1, 1, layout, in_tasks), cbig = lookup(cpu_, 1, 1000, layout, in_tasks);
-        if (base > 0 && big > 0)
-          std::printf("cost per character at 1000 / at 1 (1 thread): real %.2f, CPU %.2f (1 = linear)\n", big / base,
-                      cbig / cbase);
+        const Sample base = fastest(crowd_name(1, 1, layout, in_tasks));
+        const Sample big = fastest(crowd_name(1, 1000, layout, in_tasks));
+        if (base.real > 0 && big.real > 0)
+          std::printf("cost per character at 1000 / at 1 (1 thread): real %.2f, CPU %.2f (1 = linear)\n",
+                      big.real / base.real, big.cpu / base.cpu);
       }
     for (const auto& [layout, bytes] : bytes_per_character())
       std::printf("heap per character (1,000 instances), %s: %.0f bytes\n", layout ? "block" : "legacy", bytes);
     std::printf("CPU us/ch counts every thread of the process: 2T/1T CPU near 1 means no parallel overhead,\n"
                 "so on an idle 2-core machine the real-time ratio approaches 2; on a loaded one it cannot.\n");
-    const double refit = one_["BM_OneCharacter/query:0"], both = one_["BM_OneCharacter/query:1"];
+    const double refit = fastest("BM_OneCharacter/query:0").cpu, both = fastest("BM_OneCharacter/query:1").cpu;
     if (refit > 0 && both > 0)
       std::printf("one character, CPU us: refit %.1f, refit + query %.1f (query %.0f %%)\n", refit, both,
                   100.0 * (both - refit) / both);
     std::printf("scaling goal: 2T/1T >= 1.8 on 2 cores\n");
-    const double c1 = ceiling_["BM_Ceiling/threads:1/real_time"], c2 = ceiling_["BM_Ceiling/threads:2/real_time"];
-    const double crowd1 = lookup(per_char_, 1, 1000, 1, 1), crowd2 = lookup(per_char_, 2, 1000, 1, 1);
+    const double c1 = fastest("BM_Ceiling/threads:1/real_time").real, c2 = fastest("BM_Ceiling/threads:2/real_time").real;
+    const double crowd1 = fastest(crowd_name(1, 1000, 1, 1)).real, crowd2 = fastest(crowd_name(2, 1000, 1, 1)).real;
     if (c1 > 0 && c2 > 0) {
       const double m = median("BM_Ceiling/threads:1/real_time") / median("BM_Ceiling/threads:2/real_time");
       std::printf("machine ceiling in this run (same pool, 1,000 compute-only items, nothing shared): 2T/1T %.2f "
@@ -398,13 +394,11 @@ class CrowdReporter : public benchmark::ConsoleReporter {
   }
 
  private:
-  // Keeps the smaller of table[name] and value; true when value was kept.
-  static bool keep_min(std::map<std::string, double>& table, const std::string& name, double value) {
-    const auto [it, added] = table.try_emplace(name, value);
-    if (!added && value >= it->second) return false;
-    it->second = value;
-    return true;
-  }
+  // One repetition: real time (microseconds per character for crowds; CPU time for one
+  // character) and CPU microseconds per character, every thread (crowds only).
+  struct Sample {
+    double real = 0.0, cpu = 0.0;
+  };
   // Microseconds of real time per character.
   static double per_character(const Run& run) {
     return run.real_accumulated_time * 1e6 / (double(run.iterations) * double(run.counters.at("characters").value));
@@ -413,20 +407,23 @@ class CrowdReporter : public benchmark::ConsoleReporter {
     return "BM_Crowd/threads:" + std::to_string(threads) + "/characters:" + std::to_string(n) +
            "/layout:" + std::to_string(layout) + "/in_tasks:" + std::to_string(in_tasks) + "/real_time";
   }
-  static double lookup(const std::map<std::string, double>& table, int threads, int n, int layout, int in_tasks) {
-    const auto it = table.find(crowd_name(threads, n, layout, in_tasks));
-    return it == table.end() ? 0.0 : it->second;
+  // The fastest repetition of a benchmark (zeros when it did not run).
+  Sample fastest(const std::string& name) const {
+    const auto it = samples_.find(name);
+    if (it == samples_.end() || it->second.empty()) return {};
+    return *std::min_element(it->second.begin(), it->second.end(),
+                             [](const Sample& a, const Sample& b) { return a.real < b.real; });
   }
   // Median of a benchmark's repetitions (0 when it did not run).
   double median(const std::string& name) const {
     const auto it = samples_.find(name);
     if (it == samples_.end() || it->second.empty()) return 0.0;
-    std::vector<double> v = it->second;
+    std::vector<double> v;
+    for (const Sample& r : it->second) v.push_back(r.real);
     std::sort(v.begin(), v.end());
     return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
   }
-  std::map<std::string, double> per_char_, cpu_, one_, ceiling_;  // fastest repetition
-  std::map<std::string, std::vector<double>> samples_;              // every repetition
+  std::map<std::string, std::vector<Sample>> samples_;  // every repetition, by benchmark name
 };
 
 // F frames of one N-character crowd on one thread (matrices copied by the caller), then the

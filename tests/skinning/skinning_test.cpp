@@ -104,12 +104,22 @@ Character cesium_man_or_rig() {
   return r.ok() ? std::move(r.value()) : load_rig();
 }
 
+// The pose at `fraction` of the first clip and every vertex skinned in it: the reference the
+// subset skins are compared with.
+struct FullSkin {
+  Pose pose;
+  std::vector<glm::vec3> positions;
+};
+FullSkin full_skin_at(const Character& c, float fraction) {
+  FullSkin out{make_pose(c), std::vector<glm::vec3>(c.vertex_count())};
+  sample_pose(c, &c.clips[0], c.clips[0].start + fraction * c.clips[0].duration, TimeWrap::kClamp, out.pose);
+  skin_positions(c, out.pose.skinning, out.positions);
+  return out;
+}
+
 TEST(LinearBlendSkinning, SubsetEqualsFullOnTheSubset) {
   const Character c = cesium_man_or_rig();
-  Pose pose = make_pose(c);
-  sample_pose(c, &c.clips[0], c.clips[0].start + 0.37f * c.clips[0].duration, TimeWrap::kClamp, pose);
-  std::vector<glm::vec3> full(c.vertex_count());
-  skin_positions(c, pose.skinning, full);
+  const auto [pose, full] = full_skin_at(c, 0.37f);
   Random random(3);
   for (uint32_t size : {1u, 7u, 100u, 1000u}) {
     std::vector<uint32_t> ids(size);
@@ -123,10 +133,7 @@ TEST(LinearBlendSkinning, SubsetEqualsFullOnTheSubset) {
 TEST(LinearBlendSkinning, PackedSubsetHasTheBitsOfTheUnpackedSkin) {
   // CesiumMan's 1 to 4 influences fill every group of the pack.
   const Character c = cesium_man_or_rig();
-  Pose pose = make_pose(c);
-  sample_pose(c, &c.clips[0], c.clips[0].start + 0.61f * c.clips[0].duration, TimeWrap::kClamp, pose);
-  std::vector<glm::vec3> full(c.vertex_count());
-  skin_positions(c, pose.skinning, full);
+  const auto [pose, full] = full_skin_at(c, 0.61f);
   Random random(5);
   for (uint32_t size : {0u, 1u, 7u, 100u, 1000u, c.vertex_count()}) {
     std::vector<uint32_t> ids(size);
