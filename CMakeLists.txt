@@ -25,6 +25,17 @@ add_compile_options(-Wall -Wextra -Wshadow)
 if(SPHERIG_WERROR)
   add_compile_options(-Werror)
 endif()
+if(SPHERIG_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SPHERIG_FUZZ needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++-14)")
+  endif()
+  # Coverage feedback on every library (the fuzz executables add -fsanitize=fuzzer), always with
+  # ASan + UBSan; the same build can then also run the whole test suite under the sanitizers.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+  if(NOT SPHERIG_SANITIZE)
+    set(SPHERIG_SANITIZE "address,undefined")
+  endif()
+endif()
 if(SPHERIG_SANITIZE)
   add_compile_options(-fsanitize=${SPHERIG_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${SPHERIG_SANITIZE})
@@ -34,15 +45,6 @@ if(SPHERIG_SANITIZE)
   endif()
   # -O1 with line tables: ASan's advice, and a third of the compile time of -O2 -g under gcc 12.
   add_compile_options(-O1 -g1)
-endif()
-
-if(SPHERIG_FUZZ)
-  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-    message(FATAL_ERROR "SPHERIG_FUZZ needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++-14)")
-  endif()
-  # Coverage feedback and the sanitizers on every library; the fuzz executables add -fsanitize=fuzzer.
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
-  add_link_options(-fsanitize=address,undefined)
 endif()
 
 find_package(glm REQUIRED)

@@ -13,11 +13,14 @@ if [ -z "$clang_cxx" ]; then
   echo "spherig fuzz: clang++ not found (Debian: clang-14 libfuzzer-14-dev libclang-rt-14-dev)" >&2
   exit 1
 fi
-launcher=()
-command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
-# -O1 with line tables: the sanitizers' advice, and a CI build that takes half as long.
-cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$clang_cxx" \
-  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DSPHERIG_FUZZ=ON -DSPHERIG_TESTS=OFF "${launcher[@]}" >/dev/null
+# A build that already has the fuzz targets (build-asan/ of `scripts/test.sh --sanitize`) is
+# reused as it is; otherwise build-fuzz/ is configured for them alone.
+if ! grep -qs '^SPHERIG_FUZZ:BOOL=ON' "$build_dir/CMakeCache.txt"; then
+  launcher=()
+  command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  cmake -S . -B "$build_dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$clang_cxx" \
+    -DSPHERIG_FUZZ=ON -DSPHERIG_TESTS=OFF "${launcher[@]}" >/dev/null
+fi
 cmake --build "$build_dir" --parallel "$(nproc)" --target fuzz_gltf_loader fuzz_fit fuzz_sphere_file
 
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:allocator_may_return_null=1"
