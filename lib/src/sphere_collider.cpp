@@ -11,6 +11,9 @@
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
 #include <glm/vector_relational.hpp>
+#if defined(__SSE__)
+#include <xmmintrin.h>
+#endif
 
 namespace spherig {
 namespace {
@@ -70,10 +73,18 @@ F4 load4(const float* p) {
 void store4(float* p, F4 v) { std::memcpy(p, &v, sizeof v); }
 F4 min4(F4 a, F4 b) { return a < b ? a : b; }
 F4 max4(F4 a, F4 b) { return a > b ? a : b; }
-F4 abs4(F4 a) { return a < 0.0f ? -a : a; }
-bool all3(I4 m) { return (m[0] & m[1] & m[2]) != 0; }
+F4 splat4(float x) { return F4{x, x, x, x}; }
+F4 abs4(F4 a) { return F4(I4(a) & 0x7fffffff); }  // the sign bit cleared (of a zero too)
+// Bit k set when lane k of comparison mask m is (all ones): one instruction with SSE.
+uint32_t mask4(I4 m) {
+#if defined(__SSE__)
+  return uint32_t(_mm_movemask_ps(__m128(m)));
+#else
+  return uint32_t((m[0] & 1) | (m[1] & 2) | (m[2] & 4) | (m[3] & 8));
+#endif
+}
 // Boxes [alo, ahi] and [blo, bhi] overlap (lanes x, y, z).
-bool overlap4(F4 alo, F4 ahi, F4 blo, F4 bhi) { return all3((alo <= bhi) & (blo <= ahi)); }
+bool overlap4(F4 alo, F4 ahi, F4 blo, F4 bhi) { return (mask4((alo <= bhi) & (blo <= ahi)) & 7u) == 7u; }
 
 // Relative box slack: wider than the rounding of c ± h (per lane, relative to |c| + h), so
 // that a box never culls a pair the exact test (d² <= (reach_a + reach_b)² in float) accepts;
@@ -123,6 +134,25 @@ void inverse_rows(const glm::mat4& m, float* out) {
   const glm::vec3 r0 = glm::cross(c1, c2), r1 = glm::cross(c2, c0), r2 = glm::cross(c0, c1);
   const float rows[10] = {r0.x, r0.y, r0.z, r1.x, r1.y, r1.z, r2.x, r2.y, r2.z, glm::dot(c0, r0)};
   std::memcpy(out, rows, sizeof rows);
+}
+
+// inverse_rows as 16 floats for vector code: the 3 columns of the rows, each times the sign of
+// det (a negation: exact), then a lane mask that is all ones unless det is 0 or NaN.
+void inverse_columns(const glm::mat4& m, float* out) {
+  float r[10];
+  inverse_rows(m, r);
+  const float s = r[9] < 0.0f ? -1.0f : 1.0f;
+  const I4 keep = I4{} + ((r[9] < 0.0f || r[9] > 0.0f) ? -1 : 0);
+  const F4 cols[4] = {F4{s * r[0], s * r[3], s * r[6], 0.0f}, F4{s * r[1], s * r[4], s * r[7], 0.0f},
+                      F4{s * r[2], s * r[5], s * r[8], 0.0f}, F4(keep)};
+  std::memcpy(out, cols, sizeof cols);
+}
+
+// apply_rows from inverse_columns' floats, bit for bit: per lane the same products and sums
+// in the same order ((x + y) + z, as glm::dot), negated when det < 0, zero when det is 0.
+[[gnu::always_inline]] inline F4 apply_columns(const float* cols, F4 vx, F4 vy, F4 vz) {
+  const F4 w = (load4(cols) * vx + load4(cols + 4) * vy) + load4(cols + 8) * vz;
+  return F4(I4(w) & I4(load4(cols + 12)));
 }
 
 // to_frame from inverse_rows' floats.
@@ -208,11 +238,22 @@ Result<SphereCollider> SphereCollider::create(std::span<const uint32_t> sphere_r
   }
   c.contact_bound_ = uint32_t(bound);  // <= n(n-1)/2 < 2^31 for n <= kMaxColliderSpheres
   c.filter_ = std::move(filter);
-  c.region_words_ = (regions + 63) / 64;
-  c.partner_bits_.assign(size_t(regions) * c.region_words_, 0);
-  for (const RegionPair& p : c.pair_regions_) c.partner_bits_[size_t(p.a) * c.region_words_ + p.b / 64] |= 1ull << (p.b % 64);
   // Padding regions: lo +inf, hi -inf.
   const uint32_t blocks = (regions + 3) / 4;
+  for (uint32_t a = 0; a < regions; ++a)
+    for (uint32_t k = (a + 1) / 4; k < blocks; ++k) {
+      CullTest t{a, k, 0, kNoId};
+      for (uint32_t lane = 0; lane < 4; ++lane) {
+        const uint32_t b = 4 * k + lane;
+        if (b <= a || b >= regions) continue;
+        const uint32_t slot = c.pair_slot_[size_t(a) * regions + b];
+        if (slot == kNoId) continue;
+        t.mask |= 1u << lane;
+        t.first_slot = std::min(t.first_slot, slot);
+      }
+      if (t.mask != 0) c.cull_tests_.push_back(t);  // blocks without a tested partner: none
+    }
+  c.region_splats_.assign(24 * size_t(regions), 0.0f);
   c.region_boxes_.assign(24 * size_t(blocks), 0.0f);
   for (uint32_t k = 0; k < blocks; ++k)
     for (uint32_t lane = 0; lane < 4; ++lane)
@@ -296,16 +337,16 @@ Status SphereCollider::set_direction_offsets(std::span<const float> table, uint3
     }
     quadrant_max_[5 * i + 4] = largest[i];
   }
-  frame_rows_.assign(10 * size_t(frame_bound_), 0.0f);
+  frame_rows_.assign(16 * size_t(frame_bound_), 0.0f);
   frame_stamp_.assign(frame_bound_, 0);
   query_stamp_ = 0;
   return {};
 }
 
 const float* SphereCollider::frame_rows(uint32_t f, const Sink& sink) {
-  float* rows = &frame_rows_[10 * size_t(f)];
+  float* rows = &frame_rows_[16 * size_t(f)];
   if (frame_stamp_[f] != query_stamp_) {
-    inverse_rows(sink.frames[f], rows);
+    inverse_columns(sink.frames[f], rows);
     frame_stamp_[f] = query_stamp_;
   }
   return rows;
@@ -317,8 +358,10 @@ bool SphereCollider::touch_directional(uint32_t a, uint32_t b, const Sink& sink)
   const glm::vec3 v = sb.center - sa.center;
   const size_t bins = size_t(grid_) * grid_;
   const std::span<const float> table = direction_offsets();
-  const glm::vec3 wa = apply_rows(frame_rows(frame_slots_[a], sink), v);
-  const glm::vec3 wb = apply_rows(frame_rows(frame_slots_[b], sink), -v);
+  const F4 vx = splat4(v.x), vy = splat4(v.y), vz = splat4(v.z);
+  const F4 wa4 = apply_columns(frame_rows(frame_slots_[a], sink), vx, vy, vz);
+  const F4 wb4 = apply_columns(frame_rows(frame_slots_[b], sink), -vx, -vy, -vz);
+  const glm::vec3 wa(wa4[0], wa4[1], wa4[2]), wb(wb4[0], wb4[1], wb4[2]);
   const float d2 = glm::dot(v, v);
   // First each side's bound over the quadrant of its direction: >= its bin's offset, so this
   // sum is >= the rule's (float addition is monotonic) and a pair it rejects, the rule does.
@@ -352,20 +395,17 @@ bool SphereCollider::sweep(uint32_t slot, bool cull, Sink& sink) {
   for (uint32_t i = s.a0; i < s.a1; ++i) {
     const F4 v = load4(packed + 4 * size_t(i));
     if (cull) {  // this sphere's box, widened like the region boxes
-      const F4 h = F4{} + std::max(v[3], 0.0f);
+      const F4 h = splat4(std::max(v[3], 0.0f));
       const F4 half = h + kSlack * (abs4(v) + h);
       if (!overlap4(v - half, v + half, other_lo, other_hi)) continue;
     }
     // Exact test against the whole other side, four at a time (the side is padded); the
     // lanes that hit, in id order.
-    const F4 xi = F4{} + v[0], yi = F4{} + v[1], zi = F4{} + v[2], ri = F4{} + v[3];
+    const F4 xi = splat4(v[0]), yi = splat4(v[1]), zi = splat4(v[2]), ri = splat4(v[3]);
     for (uint32_t j0 = s.b0; j0 < s.b1; j0 += 4) {
       const F4 dx = load4(x + j0) - xi, dy = load4(y + j0) - yi, dz = load4(z + j0) - zi, sum = load4(reach + j0) + ri;
-      const I4 hit = (dx * dx + dy * dy + dz * dz <= sum * sum) & (sum >= 0.0f);
-      if (!(hit[0] | hit[1] | hit[2] | hit[3])) continue;
-      for (uint32_t lane = 0; lane < 4; ++lane) {
-        if (!hit[lane]) continue;
-        const uint32_t j = j0 + lane;
+      for (uint32_t hit = mask4((dx * dx + dy * dy + dz * dz <= sum * sum) & (sum >= 0.0f)); hit != 0; hit &= hit - 1) {
+        const uint32_t j = j0 + uint32_t(std::countr_zero(hit));
         const uint32_t a = std::min(members_[i], members_[j]), b = std::max(members_[i], members_[j]);
         if (grid_ != 0 && !touch_directional(a, b, sink)) continue;
         if (!record(slot, a, b, sink)) return false;
@@ -416,17 +456,20 @@ Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spher
   const float* member_offset = member_offset_.data();
   float* __restrict packed = packed_.data();
   float* __restrict boxes = region_boxes_.data();
-  const F4 lowest = {-FLT_MAX, -FLT_MAX, -FLT_MAX, 0.0f}, highest = F4{} + FLT_MAX;
+  float* __restrict splats = region_splats_.data();
   const F4 margin4 = {-0.0f, -0.0f, -0.0f, half_margin};  // x + -0 = x for every x
-  I4 valid = ~I4{};
+  // Validity: every v - v is 0 exactly when v is finite (inf - inf and NaN give NaN), and the
+  // smallest radius is >= 0.
+  F4 nonfinite = {}, smallest = splat4(FLT_MAX);
   for (uint32_t r = 0; r < regions; ++r) {
-    F4 lo = F4{} + FLT_MAX, hi = F4{} - FLT_MAX;
+    F4 lo = splat4(FLT_MAX), hi = splat4(-FLT_MAX);
     for (uint32_t k = region_begin_[r], end = region_end_[r]; k < end; ++k) {
       const F4 v = load4(&in[members[k]].center.x);
-      valid &= (v >= lowest) & (v <= highest);
+      nonfinite += v - v;
+      smallest = min4(smallest, v);
       const F4 p = (v + load4(member_offset + 4 * size_t(k))) + margin4;  // reach = (r + o) + margin / 2
       store4(packed + 4 * size_t(k), p);
-      const F4 h = max4(F4{} + p[3], F4{});
+      const F4 h = max4(splat4(p[3]), F4{});
       lo = min4(lo, v - h);
       hi = max4(hi, v + h);
     }
@@ -435,8 +478,12 @@ Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spher
     hi += slack;
     float* box = boxes + 24 * size_t(r / 4) + r % 4;
     box[0] = lo[0], box[4] = lo[1], box[8] = lo[2], box[12] = hi[0], box[16] = hi[1], box[20] = hi[2];
+    float* splat = splats + 24 * size_t(r);
+    store4(splat, splat4(lo[0])), store4(splat + 4, splat4(lo[1])), store4(splat + 8, splat4(lo[2]));
+    store4(splat + 12, splat4(hi[0])), store4(splat + 16, splat4(hi[1])), store4(splat + 20, splat4(hi[2]));
   }
-  if (!(valid[0] & valid[1] & valid[2] & valid[3])) return Error{check_spheres(spheres, "spheres").message()};
+  if (mask4(nonfinite == 0.0f) != 15u || !(smallest[3] >= 0.0f))
+    return Error{check_spheres(spheres, "spheres").message()};
   std::memset(soa_ready_.data(), 0, soa_ready_.size());
   if (grid_ != 0 && ++query_stamp_ == 0) {  // wrapped: forget every stamp
     std::fill(frame_stamp_.begin(), frame_stamp_.end(), 0u);
@@ -469,33 +516,19 @@ Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spher
     for (uint32_t slot = 0; slot < pair_regions_.size(); ++slot)
       if (!sweep(slot, false, sink)) break;
   } else {
-    // Per region a, its box against the boxes of every region above it, four at a time: the
-    // overlapping ones that are tested, in (a, b) order = slot order.
-    const uint32_t words = region_words_;
-    const uint32_t blocks = (regions + 3) / 4;
-    bool go = true;
-    for (uint32_t a = 0; a < regions && go; ++a) {
-      const float* abox = boxes + 24 * size_t(a / 4) + a % 4;
-      const F4 alx = F4{} + abox[0], aly = F4{} + abox[4], alz = F4{} + abox[8];
-      const F4 ahx = F4{} + abox[12], ahy = F4{} + abox[16], ahz = F4{} + abox[20];
-      const uint64_t* partners = &partner_bits_[size_t(a) * words];
-      for (uint32_t w = (a + 1) / 64; w < words && go; ++w) {
-        uint64_t bits = partners[w];
-        if (bits == 0) continue;
-        uint64_t overlap = 0;
-        const uint32_t k_end = std::min(blocks, 16 * (w + 1));
-        for (uint32_t k = std::max(16 * w, (a + 1) / 4); k < k_end; ++k) {
-          const float* b = boxes + 24 * size_t(k);
-          const I4 m = (alx <= load4(b + 12)) & (load4(b) <= ahx) & (aly <= load4(b + 16)) & (load4(b + 4) <= ahy) &
-                       (alz <= load4(b + 20)) & (load4(b + 8) <= ahz);
-          const uint64_t m4 = uint64_t(m[0] & 1) | uint64_t(m[1] & 2) | uint64_t(m[2] & 4) | uint64_t(m[3] & 8);
-          overlap |= m4 << (4 * (k % 16));
-        }
-        for (bits &= overlap; bits != 0 && go; bits &= bits - 1) {
-          const uint32_t b = 64 * w + uint32_t(std::countr_zero(bits));
-          go = sweep(pair_slot_[size_t(a) * regions + b], true, sink);
-        }
+    // Each region's box against the 4-region blocks above it that hold a tested partner: the
+    // overlapping partners, in (a, b) order = slot order (a block's partners have consecutive slots).
+    for (const CullTest& t : cull_tests_) {
+      const float* a = splats + 24 * size_t(t.a);
+      const float* b = boxes + 24 * size_t(t.block);
+      const I4 m = (load4(a) <= load4(b + 12)) & (load4(b) <= load4(a + 12)) & (load4(a + 4) <= load4(b + 16)) &
+                   (load4(b + 4) <= load4(a + 16)) & (load4(a + 8) <= load4(b + 20)) & (load4(b + 8) <= load4(a + 20));
+      uint32_t hit = mask4(m) & t.mask;
+      for (; hit != 0; hit &= hit - 1) {
+        const uint32_t below = t.mask & ((1u << std::countr_zero(hit)) - 1);
+        if (!sweep(t.first_slot + uint32_t(std::popcount(below)), true, sink)) break;
       }
+      if (hit != 0) break;  // a kAny query has its contact
     }
   }
 

@@ -137,6 +137,52 @@ TEST(SphereCollider, BroadPhaseFindsExactlyTheBruteForcePairs) {
       }
 }
 
+// Region culling tests each region against the 4-region blocks above it that hold a tested
+// partner: with many regions (past one 64-bit word) and sparse random filters, some blocks have
+// none and partners skip lanes; the contacts stay those of the brute force, bit for bit.
+TEST(SphereCollider, RegionCullingMatchesBruteForceOnManyRegionsAndSparseFilters) {
+  size_t found = 0;
+  for (uint64_t seed = 1; seed <= 12; ++seed) {
+    Random rng(seed);
+    const uint32_t regions = seed <= 6 ? 5 + rng.below(60) : 65 + rng.below(40);  // half past 64
+    std::vector<int32_t> parents(regions, -1);
+    for (uint32_t r = 1; r < regions; ++r) parents[r] = rng.below(4) == 0 ? -1 : int32_t(rng.below(r));
+    std::vector<RegionPair> exclude;
+    for (uint32_t a = 0; a < regions; ++a)
+      for (uint32_t b = a + 1; b < regions; ++b)
+        if (rng.below(3) == 0) exclude.push_back({a, b});
+    const CollisionFilter f = CollisionFilter::create(parents, {.hops = rng.below(3), .exclude = exclude}).value();
+    SphereLayout l;
+    const uint32_t n = 1 + rng.below(400);
+    const auto u = [&rng](float lo, float hi) { return lo + (hi - lo) * float(rng.uniform()); };
+    for (uint32_t i = 0; i < n; ++i) {
+      const uint32_t r = rng.below(regions);  // each region a small cluster somewhere in the box
+      const float k = float(r % 7), m = float(r % 5);
+      l.spheres.push_back({{0.3f * k + u(0, 0.4f), 0.4f * m + u(0, 0.4f), u(0, 0.5f)}, u(0, 0.08f)});
+      l.regions.push_back(r);
+      l.joints.push_back(i);
+    }
+    for (float margin : {0.0f, 0.02f}) {
+      SphereCollider boxes = make_collider(l, BroadPhase::kRegionBoxes, f), all = make_collider(l, BroadPhase::kAllPairs, f);
+      const Query s = run(boxes, l.spheres, {.margin = margin}), a = run(all, l.spheres, {.margin = margin});
+      const std::string what = "seed " + std::to_string(seed) + " regions " + std::to_string(regions);
+      ASSERT_EQ(sorted_pairs(s.contacts), brute_force(l, f, margin)) << what;
+      found += s.contacts.size();
+      ASSERT_EQ(s.contacts.size(), a.contacts.size()) << what;
+      for (size_t i = 0; i < s.contacts.size(); ++i) ASSERT_TRUE(same_bits(s.contacts[i], a.contacts[i])) << what;
+      ASSERT_EQ(s.summary.size(), a.summary.size()) << what;
+      for (size_t i = 0; i < s.summary.size(); ++i) {
+        EXPECT_EQ(s.summary[i].region_a, a.summary[i].region_a) << what;
+        EXPECT_EQ(s.summary[i].region_b, a.summary[i].region_b) << what;
+        EXPECT_EQ(s.summary[i].count, a.summary[i].count) << what;
+      }
+      const Query any = run(boxes, l.spheres, {.mode = ContactMode::kAny, .margin = margin});
+      EXPECT_EQ(any.counts.contacts_found, s.contacts.empty() ? 0u : 1u) << what;
+    }
+  }
+  EXPECT_GT(found, 0u);  // the layouts do touch
+}
+
 TEST(SphereCollider, ContactsComeInSummaryOrderThenByIdOnEachSide) {
   const SphereLayout l = random_layout(400, Spread::kClustered, 12);
   SphereCollider c = make_collider(l);
@@ -385,6 +431,30 @@ TEST(SphereCollider, RejectsBadInput) {
   const uint32_t bad_region[] = {0, 14}, joints[] = {0, 0}, one_joint[] = {0};
   EXPECT_FALSE(SphereCollider::create(bad_region, joints, humanoid_filter()).ok());
   EXPECT_FALSE(SphereCollider::create(l.regions, one_joint, humanoid_filter()).ok());
+}
+
+// The query validates all lanes of every sphere in vector code: each non-finite component and
+// each negative radius is refused, naming the sphere; -0 and FLT_MAX values are accepted.
+TEST(SphereCollider, RejectsEveryNonFiniteValueAndNegativeRadius) {
+  const SphereLayout l = random_layout(40, Spread::kUniform, 5);
+  SphereCollider c = make_collider(l);
+  std::vector<Contact> out(c.contact_bound());
+  const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+  for (uint32_t i : {0u, 17u, 39u})
+    for (uint32_t lane = 0; lane < 4; ++lane) {
+      for (float bad : {nan, inf, -inf, lane == 3 ? -1e-45f : nan, lane == 3 ? -2.0f : -inf}) {
+        std::vector<Sphere> s = l.spheres;
+        (lane < 3 ? s[i].center[int(lane)] : s[i].radius) = bad;
+        auto r = c.collide_self(s, {}, out, {});
+        ASSERT_FALSE(r.ok()) << "sphere " << i << " lane " << lane << " value " << bad;
+        EXPECT_NE(r.error().message.find("spheres[" + std::to_string(i) + "]"), std::string::npos) << r.error().message;
+      }
+      for (float good : {-0.0f, 0.0f, lane == 3 ? 3e38f : -3e38f}) {
+        std::vector<Sphere> s = l.spheres;
+        (lane < 3 ? s[i].center[int(lane)] : s[i].radius) = good;
+        EXPECT_TRUE(c.collide_self(s, {}, out, {}).ok()) << "sphere " << i << " lane " << lane << " value " << good;
+      }
+    }
 }
 
 TEST(SphereCollider, EmptyAndSingleSetsHaveNoContacts) {

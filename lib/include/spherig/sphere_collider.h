@@ -187,18 +187,21 @@ class SphereCollider {
   // members that never touch (id kNoId, centre +inf, reach -inf).
   std::vector<uint32_t> members_, region_begin_, region_end_;  // region_end_: real members
   std::vector<float> member_offset_;  // 4-float rows (-0, -0, -0, offset) in members_ order
-  // Per region: the regions above it it is tested against (one bit per region, `region_words_`
-  // 64-bit words a row), and its box in 4-region blocks of lo x, y, z, hi x, y, z (padding
-  // regions never overlap).
-  uint32_t region_words_ = 0;
-  std::vector<uint64_t> partner_bits_;
-  std::vector<float> region_boxes_;
+  // Region culling: region a's box against the 4-region block `block` above it, whose tested
+  // partners of a are the lanes in `mask`, the lowest with summary slot first_slot.
+  struct CullTest {
+    uint32_t a, block, mask, first_slot;
+  };
+  std::vector<CullTest> cull_tests_;  // in (a, block) order; blocks without a partner of a left out
+  // Per query, each region's box: in 4-region blocks of lo x, y, z, hi x, y, z (padding regions
+  // never overlap), and per region the same 6 values each repeated 4 times (one side of a test).
+  std::vector<float> region_boxes_, region_splats_;
   // Per-query scratch, sized at create, in members_ order: 4-float rows (x, y, z, reach: r +
   // offset + margin / 2) and, filled per region when a sweep first needs that region as its
   // higher side, the same as structure of arrays.
   std::vector<float> packed_, x_, y_, z_, reach_;
   std::vector<uint8_t> soa_ready_;  // per region, this query
-  // Direction offsets: per frame slot, the rows of its inverse (10 floats) and the query that
+  // Direction offsets: per frame slot, the columns of its inverse (16 floats) and the query that
   // computed them (query_stamp_).
   std::vector<float> frame_rows_;
   std::vector<uint32_t> frame_stamp_;
