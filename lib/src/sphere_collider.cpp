@@ -223,13 +223,13 @@ Result<SphereCollider> SphereCollider::create(std::span<const uint32_t> sphere_r
   c.members_.assign(padded, kNoId);
   std::vector<uint32_t> fill = c.region_begin_;
   for (uint32_t i = 0; i < n; ++i) c.members_[fill[c.regions_[i]]++] = i;  // ascending ids per region
-  c.pair_slot_.assign(size_t(regions) * regions, kNoId);
+  std::vector<uint32_t> pair_slot(size_t(regions) * regions, kNoId);  // region × region -> slot
   uint64_t bound = 0;
   for (uint32_t a = 0; a < regions; ++a) {
     for (uint32_t b = a + 1; b < regions; ++b) {
       if (!filter.allows(a, b) || per_region[a] == 0 || per_region[b] == 0) continue;
       const uint32_t slot = uint32_t(c.pair_regions_.size());
-      c.pair_slot_[size_t(a) * regions + b] = c.pair_slot_[size_t(b) * regions + a] = slot;
+      pair_slot[size_t(a) * regions + b] = pair_slot[size_t(b) * regions + a] = slot;
       c.pair_regions_.push_back({a, b});
       c.slot_ranges_.push_back({c.region_begin_[a], c.region_end_[a], c.region_begin_[b],
                                 c.region_begin_[b] + ((c.region_end_[b] - c.region_begin_[b] + 3) & ~3u)});
@@ -246,7 +246,7 @@ Result<SphereCollider> SphereCollider::create(std::span<const uint32_t> sphere_r
       for (uint32_t lane = 0; lane < 4; ++lane) {
         const uint32_t b = 4 * k + lane;
         if (b <= a || b >= regions) continue;
-        const uint32_t slot = c.pair_slot_[size_t(a) * regions + b];
+        const uint32_t slot = pair_slot[size_t(a) * regions + b];
         if (slot == kNoId) continue;
         t.mask |= 1u << lane;
         t.first_slot = std::min(t.first_slot, slot);

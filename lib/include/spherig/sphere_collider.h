@@ -179,7 +179,6 @@ class SphereCollider {
   // quadrant), then over all bins; a pair fails against them before any bin is looked up.
   std::vector<float> quadrant_max_;
   uint32_t frame_bound_ = 0;           // 1 + the largest frame slot
-  std::vector<uint32_t> pair_slot_;     // region × region -> summary slot, kNoId if not tested
   std::vector<RegionPair> pair_regions_;  // per slot, in (a, b) order
   std::vector<SlotRange> slot_ranges_;    // per slot
   uint32_t contact_bound_ = 0;
