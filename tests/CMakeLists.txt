@@ -173,6 +173,12 @@ if(SPHERIG_TESTS)
              COMMAND spherig play "${SPHERIG_DATA_DIR}/humanoid.glb" --fps 10 --volume-every 0 --refit ${mode}
                      --clip walk -o "${play_out}/humanoid_${mode}.csv")
   endforeach()
+  # --blame names the spheres behind each clip's worst-Hausdorff frame.
+  add_test(NAME cli_play_humanoid_blame
+           COMMAND spherig play "${SPHERIG_DATA_DIR}/humanoid.glb" --fps 5 --volume-every 0 --clip walk --blame 3
+                   --spheres "${play_out}/humanoid_spheres.json" -o "${play_out}/humanoid_blame.csv")
+  set_tests_properties(cli_play_humanoid_blame PROPERTIES FIXTURES_REQUIRED humanoid_spheres
+                       PASS_REGULAR_EXPRESSION "sphere [0-9]+ \\([a-z_]+ (m1|m2|affine|gap)\\): own overhang [0-9.]+, radius")
   add_test(NAME cli_play_bad_spheres_file
            COMMAND spherig play "${SPHERIG_DATA_DIR}/humanoid.glb" --spheres "${play_out}/no_such_spheres.json"
                    -o "${play_out}/never.csv")

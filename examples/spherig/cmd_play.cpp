@@ -45,10 +45,17 @@ struct PlayCommand {
   double anchor = -1.0;  // < 0: RefineOptions' default
   std::vector<uint32_t> bind_points;  // empty: the file's binding (or BindOptions' default)
   uint32_t volume_every = 5;
+  uint32_t blame = 0;  // spheres listed for each clip's worst-Hausdorff frame
   std::string output;
   std::string dump;
   std::string export_path;
   FitArguments fit;
+};
+
+// A sphere's own share of a frame's overhang (lengths in % of D).
+struct Blame {
+  uint32_t sphere = 0;
+  double overhang = 0, radius = 0;
 };
 
 // One measured frame (lengths in % of D, shares in %).
@@ -63,6 +70,7 @@ struct FrameRow {
   double outside_volume = -1;  // -1: not evaluated on this frame
   double refit_ms = 0;
   uint32_t refined = 0;
+  std::vector<Blame> blame;  // the spheres with the largest own overhang, largest first
 };
 
 // One CSV line (the clip name quoted as a JSON string, which CSV readers accept).
@@ -88,9 +96,10 @@ class FrameMeter {
     sample_points_.resize(samples_.size());
   }
 
-  // Measures `spheres` (binding order) on the mesh skinned by `skinning`.
+  // Measures `spheres` (binding order) on the mesh skinned by `skinning`; row.blame gets the
+  // `blame` spheres with the largest own overhang.
   Status measure(const SphereBinding& b, std::span<const Sphere> spheres, std::span<const glm::mat4> skinning,
-                 bool volume, FrameRow& row) {
+                 bool volume, uint32_t blame, FrameRow& row) {
     skin_positions(character_, skinning, mesh_.positions);
     evaluate_samples(mesh_.positions, mesh_.triangles, samples_, sample_points_);
     MetricsOptions options;
@@ -105,6 +114,15 @@ class FrameMeter {
     row.overhang_mean = r.percent_of_diagonal(r.overhang_mean);
     row.hausdorff = r.percent_of_diagonal(r.hausdorff);
     row.outside_volume = volume && r.volume ? 100.0 * r.volume->outside : -1.0;
+    std::vector<uint32_t> order(spheres.size());
+    for (uint32_t k = 0; k < order.size(); ++k) order[k] = k;
+    const size_t listed = std::min<size_t>(blame, order.size());
+    std::partial_sort(order.begin(), order.begin() + listed, order.end(), [&](uint32_t x, uint32_t y) {
+      return r.sphere_overhang_max[x] > r.sphere_overhang_max[y] || (r.sphere_overhang_max[x] == r.sphere_overhang_max[y] && x < y);
+    });
+    for (size_t i = 0; i < listed; ++i)
+      row.blame.push_back({order[i], r.percent_of_diagonal(r.sphere_overhang_max[order[i]]),
+                           r.percent_of_diagonal(spheres[order[i]].radius)});
     // Seed error f_i = r - |c - s_i| of the defining points on this frame's mesh (any mode).
     bound_.resize(b.vertices.size());
     points_.resize(b.point_count());
@@ -257,12 +275,21 @@ int run_play(const PlayCommand& cmd) {
     if (!s) return s;
     for (RefineStatus r : refit.refine_status()) row.refined += r != RefineStatus::kClosedFormKept;
     if (refit_options.mode != RefitMode::kCeres) row.refined = 0;
-    if (Status m = meter.measure(refit.binding(), refit.spheres(), refit.pose().skinning, volume, row); !m) return m;
+    if (Status m = meter.measure(refit.binding(), refit.spheres(), refit.pose().skinning, volume, cmd.blame, row); !m)
+      return m;
     if (!cmd.dump.empty()) append_dump(dump, clip.name, int32_t(clip.source), t, refit.spheres());
     rows.push_back(row);
     return {};
   };
 
+  // --blame names each sphere by its region and rule (the spheres may move into the recorder).
+  std::vector<std::string> sphere_names;
+  for (uint32_t k = 0; k < sphere_count; ++k) {
+    static constexpr const char* kRule[] = {"m1", "m2", "affine", "gap"};
+    sphere_names.push_back(spheres.regions.regions[spheres.sphere_region[k]].name + " " +
+                           kRule[uint8_t(spheres.binding.rules[k])]);
+  }
+  std::vector<double> rest_radius;  // per sphere at the rest pose, % of D
   // The reference: the fitted spheres carried to the rest pose by the closed form, whatever the
   // mode (the goals compare to it). Bind space may differ from the rest pose's model space (e.g.
   // CesiumMan's Z-up bind mesh under a Y-up scene), so the bind-space spheres are not it.
@@ -273,7 +300,8 @@ int run_play(const PlayCommand& cmd) {
     closed.mode = RefitMode::kClosed;
     refit.set_options(closed);
     Status s = refit.update(nullptr, 0.0f);
-    if (s) s = meter.measure(refit.binding(), refit.spheres(), rest_pose.skinning, cmd.volume_every > 0, row);
+    if (s) s = meter.measure(refit.binding(), refit.spheres(), rest_pose.skinning, cmd.volume_every > 0, 0, row);
+    for (const Sphere& rest_sphere : refit.spheres()) rest_radius.push_back(100.0 * rest_sphere.radius / diagonal);
     if (!s) return fail("rest pose: " + s.message());
     refit.set_options(refit_options);
     rows.push_back(row);
@@ -345,6 +373,9 @@ int run_play(const PlayCommand& cmd) {
     std::printf("  worst Hausdorff %.3f at frame %u (t %.4g) = %.2fx rest, mean %.3f  [goal <= 1.5x rest: %s]\n",
                 wh.hausdorff, wh.frame, double(wh.t), wh.hausdorff / rest.hausdorff, s.mean_hausdorff,
                 hausdorff_ok ? "met" : "MISSED");
+    for (const Blame& b : wh.blame)
+      std::printf("    sphere %u (%s): own overhang %.3f, radius %.3f (rest %.3f)\n", b.sphere, sphere_names[b.sphere].c_str(),
+                  b.overhang, b.radius, rest_radius[b.sphere]);
     std::printf("  mean f_i %.4f, mean overhang %.3f, worst containment %.2g", s.mean_f, s.mean_overhang,
                 s.worst_containment);
     if (s.volume_frames)
@@ -379,6 +410,8 @@ void add_play_command(CLI::App& app, int& exit_code) {
       ->delimiter(',')
       ->expected(2, 4);
   cmd->add_option("--volume-every", c->volume_every, "outside volume on every k-th frame (0 = never)")
+      ->capture_default_str();
+  cmd->add_option("--blame", c->blame, "list the N spheres with the largest own overhang on each clip's worst-Hausdorff frame")
       ->capture_default_str();
   cmd->add_option("-o,--output", c->output, "per-frame CSV")->required();
   cmd->add_option("--dump-spheres", c->dump, "one JSON line of spheres per frame");

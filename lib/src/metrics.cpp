@@ -250,12 +250,14 @@ Result<SphereSetMetrics> evaluate_sphere_set(const TriangleMesh& mesh, std::span
   std::vector<glm::vec3> unit(options.fibonacci_points);
   fibonacci_points(unit);
   double overhang_max = 0.0, overhang_sum = 0.0;
+  m.sphere_overhang_max.assign(spheres.size(), 0.0f);
   for (uint32_t k = 0; k < spheres.size(); ++k) {
     for (const glm::vec3& f : unit) {
       const glm::vec3 q = spheres[k].center + spheres[k].radius * f;
       if (sphere_grid.holds(q, k, /*strict=*/true) || query.inside(q)) continue;
       const double d = query.distance(q);
       overhang_max = std::max(overhang_max, d);
+      m.sphere_overhang_max[k] = std::max(m.sphere_overhang_max[k], float(d));
       overhang_sum += d;
       ++m.overhang_points;
     }

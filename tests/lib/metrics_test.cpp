@@ -1,7 +1,9 @@
 #include "spherig/metrics.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -313,6 +315,42 @@ TEST(EvaluateSphereSet, RejectsBadSpheresDiagonalAndSamples) {
   options.coverage_epsilons = {-0.1f};
   EXPECT_FALSE(evaluate_sphere_set(mesh, std::span(&good, 1), 1.0f, options).ok());
   EXPECT_FALSE(evaluate_sphere_set(TriangleMesh{}, std::span(&good, 1), 1.0f, fast_options()).ok());
+}
+
+TEST(EvaluateSphereSet, PerSphereOverhangBlamesTheSphereThatLeavesTheMesh) {
+  // Box [0,2]x[0,1.5]x[0,1]: sphere 0 well inside, sphere 1 0.35 out of the +x face, sphere 2
+  // 0.3 out of the +y face (the three are disjoint).
+  const TriangleMesh mesh = test::box({0, 0, 0}, {2, 1.5f, 1});
+  const std::vector<Sphere> spheres = {{{0.5f, 0.75f, 0.5f}, 0.3f}, {{2.05f, 0.4f, 0.5f}, 0.3f}, {{1.0f, 1.6f, 0.5f}, 0.2f}};
+  auto result = evaluate_sphere_set(mesh, spheres, bounding_box_diagonal(mesh), fast_options());
+  ASSERT_TRUE(result.ok()) << result.error().message;
+  const SphereSetMetrics& m = result.value();
+  ASSERT_EQ(m.sphere_overhang_max.size(), spheres.size());
+  // Reference: the probes of each sphere outside the box and inside no other sphere, their
+  // distance to the box in closed form.
+  std::vector<glm::vec3> unit(256);
+  fibonacci_points(unit);
+  const glm::dvec3 hi(2, 1.5, 1);
+  double overall = 0.0;
+  for (size_t k = 0; k < spheres.size(); ++k) {
+    double want = 0.0;
+    for (const glm::vec3& f : unit) {
+      const glm::vec3 q = spheres[k].center + spheres[k].radius * f;
+      bool held = false;
+      for (size_t j = 0; j < spheres.size(); ++j)
+        held = held || (j != k && glm::distance(q, spheres[j].center) < spheres[j].radius);
+      const glm::dvec3 p(q);
+      const glm::dvec3 outside = glm::max(glm::dvec3(0.0), glm::max(-p, p - hi));
+      if (!held) want = std::max(want, glm::length(outside));
+    }
+    EXPECT_NEAR(m.sphere_overhang_max[k], want, 1e-5) << "sphere " << k;
+    overall = std::max(overall, want);
+  }
+  EXPECT_EQ(m.sphere_overhang_max[0], 0.0f);
+  EXPECT_GT(m.sphere_overhang_max[1], 0.3f);  // 0.35 out of the face, less the probe spacing
+  EXPECT_GT(m.sphere_overhang_max[2], 0.2f);
+  EXPECT_EQ(*std::max_element(m.sphere_overhang_max.begin(), m.sphere_overhang_max.end()), m.overhang_max);
+  EXPECT_NEAR(m.overhang_max, overall, 1e-5);
 }
 
 }  // namespace

@@ -58,6 +58,9 @@ struct SphereSetMetrics {
   uint32_t overhang_points = 0;
   float overhang_max = 0.0f;     // spheres → mesh: their distance to the surface (0 if none)
   float overhang_mean = 0.0f;
+  // Per sphere (input order): the largest overhang of its own Fibonacci points (0 if none),
+  // so a bad frame can be blamed on the spheres that make it (spherig play --blame).
+  std::vector<float> sphere_overhang_max;
   float hausdorff = 0.0f;  // max(uncovered_max, overhang_max)
   std::optional<VolumeMetrics> volume;  // empty when volume_points = 0 or no point is in the mesh
 
