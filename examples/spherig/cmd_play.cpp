@@ -301,8 +301,8 @@ int run_play(const PlayCommand& cmd) {
     refit.set_options(closed);
     Status s = refit.update(nullptr, 0.0f);
     if (s) s = meter.measure(refit.binding(), refit.spheres(), rest_pose.skinning, cmd.volume_every > 0, 0, row);
-    for (const Sphere& rest_sphere : refit.spheres()) rest_radius.push_back(100.0 * rest_sphere.radius / diagonal);
     if (!s) return fail("rest pose: " + s.message());
+    for (const Sphere& rest_sphere : refit.spheres()) rest_radius.push_back(100.0 * rest_sphere.radius / diagonal);
     refit.set_options(refit_options);
     rows.push_back(row);
   }
