@@ -38,8 +38,18 @@ glm::vec3 point_of(const TriangleMesh& mesh, const SurfaceSample& c) {
 // by bisection on r in [0, r_max]: a ball is inside when its centre is at least r from the
 // surface (within a relative tolerance, p itself being on the surface).
 float medial_radius(const MeshQuery& query, const glm::vec3& p, const glm::vec3& n, float r_max) {
-  // Only whether the surface is nearer than the threshold matters: bounded searches.
-  auto clear = [&](float r) { return query.distance(p - n * r, r * 0.999f) >= r * 0.999f; };
+  // Only whether the surface is nearer than the threshold matters: bounded searches. The
+  // triangle that came too near a larger ball mostly does so for the next one too, and then
+  // the search (which would find it or a nearer one) is not needed.
+  uint32_t intruder = MeshQuery::kNoTriangle;
+  auto clear = [&](float r) {
+    const glm::vec3 c = p - n * r;
+    const float bound = r * 0.999f;
+    if (intruder != MeshQuery::kNoTriangle && query.triangle_distance(c, intruder) < bound) return false;
+    const MeshQuery::Nearest nearest = query.nearest(c, bound);
+    if (nearest.distance < bound) intruder = nearest.triangle;
+    return nearest.distance >= bound;
+  };
   float lo = 0.0f, hi = r_max;
   if (clear(hi)) return hi;
   for (int i = 0; i < 24; ++i) {
@@ -89,7 +99,25 @@ class SampleGrid {
       }
   }
 
+  // The samples i with keep(i), in the same cells and order: a visit here calls f for the kept
+  // samples of the same visit of this grid, in the same order.
+  template <class P>
+  SampleGrid subset(P&& keep) const {
+    SampleGrid out;
+    out.points_ = points_;
+    out.lo_ = lo_, out.hi_ = hi_, out.cell_ = cell_;
+    std::copy(std::begin(dims_), std::end(dims_), std::begin(out.dims_));
+    out.start_.assign(start_.size(), 0);
+    for (size_t c = 0; c + 1 < start_.size(); ++c) {
+      for (uint32_t k = start_[c]; k < start_[c + 1]; ++k)
+        if (keep(index_[k])) out.index_.push_back(index_[k]);
+      out.start_[c + 1] = uint32_t(out.index_.size());
+    }
+    return out;
+  }
+
  private:
+  SampleGrid() = default;
   static constexpr int kMaxCells = 128;
   glm::ivec3 coords(const glm::vec3& p) const {
     glm::ivec3 c;
@@ -171,9 +199,11 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
     float cost;
     float score() const { return float(gain) - cost; }
   };
+  // The samples uncovered at the start of a round (rebuilt each round; gaps only shrink).
+  SampleGrid open = grid.subset([&](uint32_t i) { return gap[i] > options.epsilon; });
   auto covers = [&](const Sphere& s) {
     uint32_t g = 0;
-    grid.visit(s.center, s.radius + options.epsilon, [&](uint32_t i) {
+    open.visit(s.center, s.radius + options.epsilon, [&](uint32_t i) {
       if (gap[i] > options.epsilon && gap_of(samples.points[i], s) <= options.epsilon) ++g;
     });
     return g;
@@ -182,47 +212,63 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
   // above a sample inside it; summed, times the area per sample, that is the volume of its caps.
   // make appends the candidates of one centre and several radii (variants first_variant, ...),
   // all scored in one visit: the distance to a sample, the float gap_of starts from, is taken
-  // once, and samples outside a ball add nothing to its depth.
+  // once, and samples outside a ball add nothing to its depth. The costs do not depend on the
+  // covering (`costs`: NaN until known); once known, only the open samples are visited.
   std::vector<uint32_t> gains;
   std::vector<double> depths;
   auto make = [&](std::vector<Candidate>& out, const glm::vec3& centre, std::span<const float> radii, size_t seed,
-                  uint32_t first_variant, uint32_t region) {
+                  uint32_t first_variant, uint32_t region, std::span<float> costs) {
     if (radii.empty()) return;
     gains.assign(radii.size(), 0);
-    depths.assign(radii.size(), 0.0);
-    grid.visit(centre, *std::max_element(radii.begin(), radii.end()) + options.epsilon, [&](uint32_t i) {
-      const float distance = glm::distance(samples.points[i], centre);
-      const bool open = gap[i] > options.epsilon;
-      for (size_t v = 0; v < radii.size(); ++v) {
-        const float d = distance - radii[v];
-        if (open && d <= options.epsilon) ++gains[v];
-        depths[v] += std::max(0.0f, -d);
-      }
-    });
-    for (size_t v = 0; v < radii.size(); ++v) {
-      const float cost = options.outside_price > 0.0f ? float(depths[v] * options.outside_price) : 0.0f;
-      out.push_back(Candidate{{centre, radii[v]}, seed, first_variant + uint32_t(v), region, gains[v], cost});
+    const float reach = *std::max_element(radii.begin(), radii.end()) + options.epsilon;
+    if (std::none_of(costs.begin(), costs.end(), [](float c) { return std::isnan(c); })) {
+      open.visit(centre, reach, [&](uint32_t i) {
+        const float distance = glm::distance(samples.points[i], centre);
+        for (size_t v = 0; v < radii.size(); ++v)
+          if (distance - radii[v] <= options.epsilon) ++gains[v];
+      });
+    } else {
+      depths.assign(radii.size(), 0.0);
+      grid.visit(centre, reach, [&](uint32_t i) {
+        const float distance = glm::distance(samples.points[i], centre);
+        const bool is_open = gap[i] > options.epsilon;
+        for (size_t v = 0; v < radii.size(); ++v) {
+          const float d = distance - radii[v];
+          if (is_open && d <= options.epsilon) ++gains[v];
+          depths[v] += std::max(0.0f, -d);
+        }
+      });
+      for (size_t v = 0; v < radii.size(); ++v)
+        costs[v] = options.outside_price > 0.0f ? float(depths[v] * options.outside_price) : 0.0f;
     }
+    for (size_t v = 0; v < radii.size(); ++v)
+      out.push_back(Candidate{{centre, radii[v]}, seed, first_variant + uint32_t(v), region, gains[v], costs[v]});
   };
   std::vector<float> radii;
 
   GapFillStats stats;
   stats.coverage_before = share();
   std::vector<char> tried(n, 0);  // samples that already seeded a candidate
-  // The medial ball of a sample depends on nothing that changes between calls.
+  // The medial ball of a sample and the candidates' costs depend on nothing that changes
+  // between calls.
   MedialCache own;
+  const uint32_t variants = uint32_t(options.inflation.size());
   std::vector<float>& medial = (cache ? *cache : own).radius;
+  std::vector<float>& cost = (cache ? *cache : own).cost;
   if (medial.size() != n) medial.assign(n, std::numeric_limits<float>::quiet_NaN());
+  if (cost.size() != n * variants + spares.spheres.size())
+    cost.assign(n * variants + spares.spheres.size(), std::numeric_limits<float>::quiet_NaN());
   const float nudge = std::max(options.epsilon, 1e-6f) * 1e-3f;
   bool first_round = true;
   while (share() < options.coverage_target && budget_left()) {
     // Candidates: the spare spheres (first round), and the medial ball of every k-th
     // uncovered sample not tried before.
     std::vector<Candidate> candidates;
+    if (!first_round) open = grid.subset([&](uint32_t i) { return gap[i] > options.epsilon; });
     if (first_round)
       for (size_t k = 0; k < spares.spheres.size(); ++k)
         make(candidates, spares.spheres[k].sphere.center, std::span(&spares.spheres[k].sphere.radius, 1), n + k, 0,
-             spares.spheres[k].region);
+             spares.spheres[k].region, std::span(cost).subspan(n * variants + k, 1));
     first_round = false;
     std::vector<size_t> seeds;
     for (size_t i = 0; i < n; ++i)
@@ -246,10 +292,10 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
           stats.unfixable += shift == 0 ? 1 : 0;
           break;
         }
-        const uint32_t variants = uint32_t(options.inflation.size());
         radii.clear();
         for (uint32_t v = 0; v < variants; ++v) radii.push_back(r + options.inflation[v]);
-        make(candidates, p - nrm * r, radii, i, shift * variants, samples.regions[i]);
+        make(candidates, p - nrm * r, radii, i, shift * variants, samples.regions[i],
+             std::span(cost).subspan(i * variants, variants));
         if (shift == options.shifts) break;
         // Shift the seed to the middle of the uncovered patch around it (the sample nearest
         // the patch's centroid), where the ball covers more of the patch.
@@ -260,14 +306,14 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
           return gap[j] > options.epsilon && samples.regions[j] == samples.regions[i] &&
                  glm::dot(samples.normals[j], nrm) > 0.7f && glm::distance(samples.points[j], p) <= reach;
         };
-        grid.visit(p, reach, [&](uint32_t j) {
+        open.visit(p, reach, [&](uint32_t j) {
           if (in_patch(j)) { sum += glm::dvec3(samples.points[j]); ++count; }
         });
         if (count < 2) break;
         const glm::vec3 middle(sum / double(count));
         size_t best = i;
         float best_d = glm::distance(p, middle);
-        grid.visit(p, reach, [&](uint32_t j) {
+        open.visit(p, reach, [&](uint32_t j) {
           const float d = glm::distance(samples.points[j], middle);
           if (in_patch(j) && (d < best_d || (d == best_d && j < best))) { best = j; best_d = d; }
         });
@@ -521,26 +567,44 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
     auto gather = [&](float reach) {
       near_samples.clear();
       near_shell.clear();
+      // A count above 1 is never this sphere's alone (was is 0 or 1): no distance needed.
       grid.visit(s.center, reach + eps, [&](uint32_t i) {
+        if (cover[i] > 1) return;
         const int was = gap_of(samples.points[i], s) <= eps;
         if (cover[i] == uint32_t(was)) near_samples.push_back({samples.points[i], 0.0f, was});
       });
       shell_grid.visit(s.center, reach, [&](uint32_t q) {
+        if (inside[q] > 1) return;
         const int was = gap_of(shell[q], s) < 0.0f;
         if (inside[q] == uint32_t(was)) near_shell.push_back({shell[q], weight[q], was});
       });
     };
-    // Score of replacing s by t: samples only this sphere covers minus the price of the shell
-    // volume only it holds.
-    auto change = [&](const Sphere& t) {
-      int64_t covered = 0;
-      for (const Scored& e : near_samples) covered += int(gap_of(e.p, t) <= eps) - e.was;
-      double volume = 0.0;
-      for (const Scored& e : near_shell) {
-        const int d = int(gap_of(e.p, t) < 0.0f) - e.was;
-        if (d != 0) volume += double(d) * e.weight;
+    // Score of replacing s by each of the moves (below): samples only this sphere covers minus
+    // the price of the shell volume only it holds. All moves in one pass over the points, each
+    // move's terms added in the order scoring it alone would add them; the moves sharing a
+    // centre (7 centres) share its distance, gap_of's first term.
+    constexpr int kMoves = 20;
+    auto centre_of = [](int move) { return move < 18 ? move / 6 * 2 + move % 2 : 6; };
+    auto score_moves = [&](const Sphere (&ts)[kMoves], double (&gain)[kMoves]) {
+      glm::vec3 centres[7];
+      for (int move = 0; move < kMoves; ++move) centres[centre_of(move)] = ts[move].center;
+      int64_t covered[kMoves] = {};
+      double volume[kMoves] = {};
+      float distance[7];
+      for (const Scored& e : near_samples) {
+        for (int c = 0; c < 7; ++c) distance[c] = glm::distance(e.p, centres[c]);
+        for (int move = 0; move < kMoves; ++move)
+          covered[move] += int(distance[centre_of(move)] - ts[move].radius <= eps) - e.was;
       }
-      return double(covered) - double(options.outside_price) * volume;
+      for (const Scored& e : near_shell) {
+        for (int c = 0; c < 7; ++c) distance[c] = glm::distance(e.p, centres[c]);
+        for (int move = 0; move < kMoves; ++move) {
+          const int d = int(distance[centre_of(move)] - ts[move].radius < 0.0f) - e.was;
+          if (d != 0) volume[move] += double(d) * e.weight;
+        }
+      }
+      for (int move = 0; move < kMoves; ++move)
+        gain[move] = double(covered[move]) - double(options.outside_price) * volume[move];
     };
     auto allowed = [&](const Sphere& t, float& t_depth) {
       if (glm::distance(t.center, s.center) >= depth) return false;
@@ -552,13 +616,14 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
     };
     bool moved = false;
     float step = options.first_step;
-    Sphere moves[20];
+    Sphere moves[kMoves];
+    double gains[kMoves];
     for (uint32_t level = 0; level < options.steps; ++level, step *= 0.5f) {
       for (uint32_t m = 0; m < options.moves_per_step; ++m) {
         // Centre steps with the radius held, grown or shrunk by the step (the far or near
         // side held), and radius steps alone.
         float widest = s.radius;
-        for (int move = 0; move < 20; ++move) {
+        for (int move = 0; move < kMoves; ++move) {
           const int axis = move / 6, grow = move % 6 / 2 - 1;
           const float sign = move % 2 ? -1.0f : 1.0f;
           Sphere& t = moves[move];
@@ -577,9 +642,11 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
         float best_depth = depth;
         // The score first: most moves gain nothing, and only a better one needs the
         // distance query of the allowed test.
-        for (const Sphere& t : moves) {
+        score_moves(moves, gains);
+        for (int move = 0; move < kMoves; ++move) {
+          const Sphere& t = moves[move];
           if (!(t.radius > 0.0f)) continue;
-          const double gain = change(t);
+          const double gain = gains[move];
           if (!(gain > best_gain)) continue;
           float t_depth = 0.0f;
           if (!allowed(t, t_depth)) continue;

@@ -69,6 +69,8 @@ struct HitList {
 struct MeshQuery::Impl {
   TriangleMesh mesh;
   std::vector<glm::uvec3> welded;  // triangles over welded vertex ids
+  std::vector<std::array<glm::vec3, 2>> boxes;  // per triangle: lower and upper corner
+  float extent = 0.0f;  // largest coordinate magnitude of the mesh
   std::array<glm::vec3, 3> directions;
   float merge_tolerance = 0.0f;  // along-ray distance under which two hits may be one crossing
   RTCDevice device = nullptr;
@@ -113,14 +115,45 @@ void record_hit(const RTCFilterFunctionNArguments* args) {
   }
 }
 
+// Distance from q to triangle t as every search computes it (the callback and SurfaceBand
+// share it, so they agree bit for bit).
+float triangle_distance(const MeshQuery::Impl& impl, const glm::vec3& q, uint32_t t) {
+  const glm::uvec3 v = impl.mesh.triangles[t];
+  const auto& p = impl.mesh.positions;
+  return glm::distance(q, closest_point_on_triangle(q, p[v.x], p[v.y], p[v.z]));
+}
+
+// Squared distance from q to a triangle's bounding box.
+float box_gap2(const std::array<glm::vec3, 2>& box, const glm::vec3& q) {
+  const glm::vec3 gap = glm::max(glm::max(box[0] - q, q - box[1]), glm::vec3(0.0f));
+  return glm::dot(gap, gap);
+}
+
+// Rounding of a closest point and its distance stays within a few ulps of the largest
+// coordinate involved; this much of it is ample.
+constexpr float kSlack = 1e-5f;
+
+// What a distance query hands its callback: the mesh, the slack of its box test, and where
+// the nearest triangle goes.
+struct PointQueryContext {
+  const MeshQuery::Impl* impl;
+  float slack;  // a bound on the rounding of a computed distance (coordinates' magnitude)
+  uint32_t triangle = MeshQuery::kNoTriangle;
+};
+
 bool closest_point_callback(RTCPointQueryFunctionArguments* args) {
-  const auto* impl = static_cast<const MeshQuery::Impl*>(args->userPtr);
-  const glm::uvec3 t = impl->mesh.triangles[args->primID];
-  const auto& p = impl->mesh.positions;
+  auto* context = static_cast<PointQueryContext*>(args->userPtr);
+  const MeshQuery::Impl* impl = context->impl;
   const glm::vec3 q(args->query->x, args->query->y, args->query->z);
-  const float d = glm::distance(q, closest_point_on_triangle(q, p[t.x], p[t.y], p[t.z]));
+  // Embree culls by the box of a leaf of several triangles; a triangle whose own box lies
+  // beyond the radius by more than any rounding cannot come nearer, so its closest point
+  // is not worth computing: the result is the same bit for bit.
+  const float reach = args->query->radius + context->slack;
+  if (box_gap2(impl->boxes[args->primID], q) > reach * reach) return false;
+  const float d = triangle_distance(*impl, q, args->primID);
   if (d < args->query->radius) {
     args->query->radius = d;
+    context->triangle = args->primID;
     return true;
   }
   return false;
@@ -151,6 +184,10 @@ Result<MeshQuery> MeshQuery::build(const TriangleMesh& mesh) {
   const std::vector<uint32_t> weld = weld_identical_positions(mesh.positions);
   impl->welded.reserve(mesh.triangles.size());
   for (const glm::uvec3& t : mesh.triangles) impl->welded.push_back({weld[t.x], weld[t.y], weld[t.z]});
+  impl->boxes.reserve(mesh.triangles.size());
+  for (const glm::uvec3& t : mesh.triangles)
+    impl->boxes.push_back({glm::min(glm::min(p[t.x], p[t.y]), p[t.z]), glm::max(glm::max(p[t.x], p[t.y]), p[t.z])});
+  for (const glm::vec3& v : p) impl->extent = std::max({impl->extent, std::abs(v.x), std::abs(v.y), std::abs(v.z)});
   for (int i = 0; i < 3; ++i) impl->directions[i] = glm::normalize(kInsideRayDirections[i]);
   glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
   for (const glm::vec3& v : p) lo = glm::min(lo, v), hi = glm::max(hi, v);
@@ -200,17 +237,23 @@ const TriangleMesh& MeshQuery::mesh() const { return impl_->mesh; }
 
 float MeshQuery::distance(const glm::vec3& p) const { return distance(p, std::numeric_limits<float>::infinity()); }
 
-float MeshQuery::distance(const glm::vec3& p, float within) const {
+float MeshQuery::distance(const glm::vec3& p, float within) const { return nearest(p, within).distance; }
+
+float MeshQuery::triangle_distance(const glm::vec3& p, uint32_t t) const { return spherig::triangle_distance(*impl_, p, t); }
+
+MeshQuery::Nearest MeshQuery::nearest(const glm::vec3& p, float within) const {
   // Embree culls only what lies beyond the radius, so the nearest triangle, when nearer than
   // `within`, is still visited and gives the same value as an unbounded search.
   RTCPointQuery query;
   query.x = p.x, query.y = p.y, query.z = p.z;
   query.time = 0.0f;
   query.radius = within;
+  const float magnitude = std::max({impl_->extent, std::abs(p.x), std::abs(p.y), std::abs(p.z)});
+  PointQueryContext user{impl_.get(), kSlack * magnitude};
   RTCPointQueryContext context;
   rtcInitPointQueryContext(&context);
-  rtcPointQuery(impl_->scene, &query, &context, nullptr, const_cast<Impl*>(impl_.get()));
-  return query.radius;
+  rtcPointQuery(impl_->scene, &query, &context, nullptr, &user);
+  return {query.radius, user.triangle};
 }
 
 void MeshQuery::distances(std::span<const glm::vec3> points, std::span<float> out) const {
@@ -279,6 +322,57 @@ bool MeshQuery::inside(const glm::vec3& p) const {
 
 void MeshQuery::inside(std::span<const glm::vec3> points, std::span<uint8_t> out) const {
   for (size_t i = 0; i < points.size() && i < out.size(); ++i) out[i] = inside(points[i]) ? 1 : 0;
+}
+
+SurfaceBand::SurfaceBand(const MeshQuery& query, float width) : impl_(query.impl_.get()), width_(width) {
+  const MeshQuery::Impl& impl = *impl_;
+  if (impl.boxes.empty() || !(width > 0.0f) || !std::isfinite(width)) return;
+  // A triangle nearer than width to p has its box within width (times 1 + rounding) plus the
+  // rounding of its closest point (a few ulps of the coordinates) of p.
+  reach_ = width * (1.0f + kSlack) + kSlack * impl.extent;
+  glm::vec3 lo = impl.boxes[0][0], hi = impl.boxes[0][1];
+  for (const auto& box : impl.boxes) lo = glm::min(lo, box[0]), hi = glm::max(hi, box[1]);
+  lo_ = lo - glm::vec3(reach_);
+  hi_ = hi + glm::vec3(reach_);
+  constexpr int kMaxCells = 128;
+  const glm::vec3 size = hi_ - lo_;
+  cell_ = std::max({width, size.x / kMaxCells, size.y / kMaxCells, size.z / kMaxCells});
+  for (int a = 0; a < 3; ++a) dims_[a] = std::clamp(int(size[a] / cell_) + 1, 1, kMaxCells);
+  start_.assign(size_t(dims_.x) * dims_.y * dims_.z + 1, 0);
+  // Two passes over the cells each box (grown by reach) overlaps: count, then fill, so each
+  // cell lists its triangles in index order.
+  auto each_cell = [&](const std::array<glm::vec3, 2>& box, auto&& f) {
+    const glm::ivec3 a = cell_of(box[0] - glm::vec3(reach_)), b = cell_of(box[1] + glm::vec3(reach_));
+    for (int z = a.z; z <= b.z; ++z)
+      for (int y = a.y; y <= b.y; ++y)
+        for (int x = a.x; x <= b.x; ++x) f((size_t(z) * dims_.y + y) * dims_.x + x);
+  };
+  for (const auto& box : impl.boxes) each_cell(box, [&](size_t c) { ++start_[c + 1]; });
+  for (size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+  triangles_.resize(start_.back());
+  std::vector<uint32_t> next(start_.begin(), start_.end() - 1);
+  for (uint32_t t = 0; t < impl.boxes.size(); ++t)
+    each_cell(impl.boxes[t], [&](size_t c) { triangles_[next[c]++] = t; });
+}
+
+glm::ivec3 SurfaceBand::cell_of(const glm::vec3& p) const {
+  // Monotone in each coordinate, so a point inside a grown box falls in one of its cells.
+  glm::ivec3 c;
+  for (int a = 0; a < 3; ++a) c[a] = std::clamp(int(std::floor((p[a] - lo_[a]) / cell_)), 0, dims_[a] - 1);
+  return c;
+}
+
+bool SurfaceBand::near(const glm::vec3& p) const {
+  if (!(p.x >= lo_.x && p.y >= lo_.y && p.z >= lo_.z && p.x <= hi_.x && p.y <= hi_.y && p.z <= hi_.z)) return false;
+  const glm::ivec3 c = cell_of(p);
+  const size_t cell = (size_t(c.z) * dims_.y + c.y) * dims_.x + c.x;
+  // The query's answer is below width exactly when some triangle's computed distance is.
+  for (uint32_t k = start_[cell]; k < start_[cell + 1]; ++k) {
+    const uint32_t t = triangles_[k];
+    if (box_gap2(impl_->boxes[t], p) > reach_ * reach_) continue;
+    if (triangle_distance(*impl_, p, t) < width_) return true;
+  }
+  return false;
 }
 
 }  // namespace spherig

@@ -28,6 +28,7 @@ TrimStats trim_overhang(const TriangleMesh& mesh, const MeshQuery& query, float 
   TrimStats stats;
   std::array<glm::vec3, 256> probes;
   fibonacci_points(probes);
+  const SurfaceBand band(query, max_overhang);
   SphereSet kept;
   for (size_t s = 0; s < set.spheres.size(); ++s) {
     FittedSphere fs = set.spheres[s];
@@ -37,10 +38,10 @@ TrimStats trim_overhang(const TriangleMesh& mesh, const MeshQuery& query, float 
       float worst = 0.0f;
       glm::vec3 direction(0.0f);
       for (const glm::vec3& u : probes) {
-        // A probe within the limit of the surface counts for nothing, inside or out: a search
-        // bounded by the limit spares most probes the inside test and the full distance.
+        // A probe within the limit of the surface counts for nothing, inside or out: the band
+        // spares most probes the inside test and the full distance.
         const glm::vec3 p = fs.sphere.center + u * fs.sphere.radius;
-        if (query.distance(p, max_overhang) < max_overhang || query.inside(p)) continue;
+        if (band.near(p) || query.inside(p)) continue;
         const float d = query.distance(p);
         if (d <= max_overhang) continue;
         worst = std::max(worst, d);

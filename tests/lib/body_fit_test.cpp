@@ -196,7 +196,8 @@ TEST(BodyFit, RefillRoundsNeverLowerCoverageWithinABudget) {
 
 // The medial cache only saves work: two gap passes in a row (as the refill rounds run them,
 // the second on fewer spheres, so many seeds come back) give the same spheres bit for bit with
-// and without it, and the cache holds the medial radius of every seed it was asked for.
+// and without it, and the cache holds the medial radius and the costs of every seed it was
+// asked for.
 TEST(BodyFit, MedialCacheLeavesGapSpheresUnchanged) {
   const TriangleMesh m = test::box({-0.5f, -0.1f, -0.1f}, {0.5f, 0.1f, 0.1f});
   const std::vector<uint32_t> labels(m.triangles.size(), 0);
@@ -214,6 +215,7 @@ TEST(BodyFit, MedialCacheLeavesGapSpheresUnchanged) {
   g.max_spheres = 16;
   g.inflation = {0.0f, 0.005f * levels.diagonal};
   g.shifts = 1;
+  g.outside_price = 2.0f / levels.diagonal;  // so that the cached costs count
   const SphereSet spares;
   auto two_passes = [&](MedialCache* cache) {
     SphereSet first = levels.set;
@@ -243,6 +245,10 @@ TEST(BodyFit, MedialCacheLeavesGapSpheresUnchanged) {
     EXPECT_GE(query.value().distance(centre), 0.998f * cache.radius[i]) << i;
   }
   EXPECT_GT(known, 0u);
+  // A cached cost is the one a fresh pass computes: the spheres above would differ otherwise;
+  // and some candidates cost something.
+  ASSERT_EQ(cache.cost.size(), samples.value().points.size() * g.inflation.size());
+  EXPECT_GT(std::count_if(cache.cost.begin(), cache.cost.end(), [](float c) { return c > 0.0f; }), 0);
 }
 
 TEST(BodyFit, TightenedRadiiKeepCoverageAndDefiningPointsAndOnlyShrink) {

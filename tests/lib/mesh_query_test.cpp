@@ -80,6 +80,79 @@ TEST(MeshQuery, BoundedDistanceIsTheMinimumOfDistanceAndBound) {
   EXPECT_GT(above, 400);
 }
 
+// nearest() is the bounded distance with the triangle it comes from, and that triangle's own
+// distance is the same number.
+TEST(MeshQuery, NearestNamesTheTriangleOfTheBoundedDistance) {
+  const TriangleMesh m = test::merged(test::icosphere(2), test::box({0.5f, -2, -0.3f}, {3, -1, 0.4f}));
+  auto q = MeshQuery::build(m);
+  ASSERT_TRUE(q.ok()) << q.error().message;
+  Random random(13);
+  int found = 0, none = 0;
+  for (int i = 0; i < 500; ++i) {
+    const glm::vec3 p(float(random.uniform() * 8 - 4), float(random.uniform() * 8 - 4), float(random.uniform() * 8 - 4));
+    const float within = float(random.uniform() * 3.0);
+    const MeshQuery::Nearest n = q.value().nearest(p, within);
+    EXPECT_EQ(n.distance, q.value().distance(p, within)) << i;
+    if (n.distance < within) {
+      ++found;
+      ASSERT_LT(n.triangle, m.triangles.size()) << i;
+      EXPECT_EQ(q.value().triangle_distance(p, n.triangle), n.distance) << i;
+      EXPECT_NEAR(n.distance, brute_distance(m, p), 1e-5) << i;
+    } else {
+      ++none;
+      EXPECT_EQ(n.triangle, MeshQuery::kNoTriangle) << i;
+    }
+  }
+  EXPECT_GT(found, 100);
+  EXPECT_GT(none, 100);
+}
+
+// The band's answer is the bounded search's, point for point: on random points, and on points
+// whose distance is the width give or take an ulp (where rounding decides).
+TEST(MeshQuery, SurfaceBandAnswersAsTheBoundedDistance) {
+  const TriangleMesh m = test::merged(test::icosphere(3), test::box({0.5f, -2, -0.3f}, {3, -1, 0.4f}));
+  auto q = MeshQuery::build(m);
+  ASSERT_TRUE(q.ok()) << q.error().message;
+  const MeshQuery& query = q.value();
+  Random random(14);
+  for (const float width : {0.01f, 0.05f, 0.3f, 2.0f}) {
+    const SurfaceBand band(query, width);
+    int near = 0, far = 0, edge = 0;
+    auto check = [&](const glm::vec3& p) {
+      const bool expected = query.distance(p, width) < width;
+      EXPECT_EQ(band.near(p), expected) << width << " at " << p.x << " " << p.y << " " << p.z;
+      (expected ? near : far) += 1;
+    };
+    for (int i = 0; i < 3000; ++i) {
+      const glm::vec3 p(float(random.uniform() * 9 - 4.5), float(random.uniform() * 9 - 4.5),
+                        float(random.uniform() * 9 - 4.5));
+      check(p);
+      // Along the line from the centre of p's nearest triangle through p, points at about
+      // the width from it, a millionth of the width apart.
+      const MeshQuery::Nearest n = query.nearest(p, INFINITY);
+      if (!(n.distance > 0.0f)) continue;
+      const glm::uvec3 t = m.triangles[n.triangle];
+      const glm::vec3 c = (m.positions[t.x] + m.positions[t.y] + m.positions[t.z]) / 3.0f;
+      const glm::vec3 dir = glm::normalize(p - c);
+      for (int j = -50; j <= 50; ++j) {
+        const glm::vec3 e = c + dir * (width * (1.0f + 1e-6f * float(j)));
+        check(e);
+        edge += std::abs(query.distance(e) - width) <= 1e-5f * width ? 1 : 0;
+      }
+    }
+    EXPECT_GT(near, 300) << width;  // both answers were asked for
+    EXPECT_GT(far, 300) << width;
+    EXPECT_GT(edge, 500) << width;
+  }
+  // Far away and non-finite points are not near; an empty mesh has no band.
+  const SurfaceBand band(query, 0.1f);
+  EXPECT_FALSE(band.near({100.0f, 0.0f, 0.0f}));
+  EXPECT_FALSE(band.near({NAN, 0.0f, 0.0f}));
+  auto empty = MeshQuery::build(TriangleMesh{});
+  ASSERT_TRUE(empty.ok());
+  EXPECT_FALSE(SurfaceBand(empty.value(), 0.1f).near({0.0f, 0.0f, 0.0f}));
+}
+
 TEST(MeshQuery, DistanceToBoxFaceEdgeAndCorner) {
   auto q = MeshQuery::build(test::box({0, 0, 0}, {1, 1, 1}));
   ASSERT_TRUE(q.ok());

@@ -55,10 +55,14 @@ struct GapFillStats {
   uint32_t unfixable = 0;  // uncovered samples whose inward ray found no opposite wall
 };
 
-// The medial radii close_gaps found, per sample (NaN: not yet), to share between calls on the
-// same samples, caster, query and epsilon (the refill rounds): a sample often seeds again.
+// What close_gaps found that does not depend on the spheres, to share between calls with the
+// same samples, caster, query, spares and options (the refill rounds): a sample often seeds
+// again. NaN: not yet known.
 struct MedialCache {
-  std::vector<float> radius;
+  std::vector<float> radius;  // medial radius per sample
+  // Outside-volume price per candidate: sample i's medial ball inflated by inflation[v] at
+  // i * inflation.size() + v, then the spares.
+  std::vector<float> cost;
 };
 
 // Adds spheres to `set` (appended) by greedy set cover of the uncovered samples. Candidates

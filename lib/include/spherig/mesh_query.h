@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <memory>
 #include <span>
+#include <vector>
 
 #include <glm/vec3.hpp>
 
@@ -39,6 +40,17 @@ class MeshQuery {
   // min(distance(p), within), bit for bit: a search bounded by `within` is much cheaper when
   // only "is the surface nearer than this?" matters.
   float distance(const glm::vec3& p, float within) const;
+  // distance(p, within) and the triangle it comes from (kNoTriangle when none is nearer than
+  // `within`).
+  struct Nearest {
+    float distance;
+    uint32_t triangle;
+  };
+  static constexpr uint32_t kNoTriangle = UINT32_MAX;
+  Nearest nearest(const glm::vec3& p, float within) const;
+  // Distance from p to triangle t as the searches compute it: distance(p, within) is the least
+  // of these below `within`, so it is below x <= within whenever this is.
+  float triangle_distance(const glm::vec3& p, uint32_t t) const;
   // distance() for each point; `out` must have points.size() entries.
   void distances(std::span<const glm::vec3> points, std::span<float> out) const;
 
@@ -61,8 +73,33 @@ class MeshQuery {
   struct Impl;  // opaque, defined in mesh_query.cpp (keeps Embree out of this header)
 
  private:
+  friend class SurfaceBand;
   explicit MeshQuery(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
+};
+
+// "Is the surface nearer than `width`?" for one fixed width, with the answer of
+// query.distance(p, width) < width always, but no tree search: a uniform grid of cells about
+// `width` wide lists in each cell every triangle whose bounding box comes within `width` (and
+// a rounding slack) of the cell, and a point is near when one of its cell's triangles is
+// nearer than `width`, that distance computed as the query computes it. For many points and
+// one width (the overhang probes of trimming); about 27 entries per triangle no larger than
+// the width. Keeps a reference to `query`, which must outlive it.
+class SurfaceBand {
+ public:
+  SurfaceBand(const MeshQuery& query, float width);
+  // query.distance(p, width) < width (false for a non-finite p).
+  bool near(const glm::vec3& p) const;
+
+ private:
+  glm::ivec3 cell_of(const glm::vec3& p) const;
+  const MeshQuery::Impl* impl_;
+  float width_ = 0.0f;
+  float reach_ = 0.0f;  // width plus slack: a triangle nearer than width has its box within this
+  float cell_ = 1.0f;
+  glm::vec3 lo_{0.0f}, hi_{-1.0f};  // the grid's box (empty for an empty mesh)
+  glm::ivec3 dims_{0};
+  std::vector<uint32_t> start_, triangles_;  // triangles_[start_[c], start_[c + 1]): cell c's
 };
 
 }  // namespace spherig
