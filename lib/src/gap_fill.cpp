@@ -11,6 +11,7 @@
 #include <numbers>
 #include <numeric>
 #include <tuple>
+#include <type_traits>
 
 #include <glm/geometric.hpp>
 
@@ -84,10 +85,13 @@ class SampleGrid {
     index_.resize(points.size());
     std::vector<uint32_t> next(start_.begin(), start_.end() - 1);
     for (size_t i = 0; i < points.size(); ++i) index_[next[cell_of[i]]++] = uint32_t(i);
+    sorted_.reserve(points.size());
+    for (uint32_t i : index_) sorted_.push_back(points[i]);
   }
 
   // Calls f(i) for every sample i within `reach` of s's centre and some others, each once,
-  // in a fixed order.
+  // in a fixed order; or f(i, points[i]), the point read from the grid's copy in visiting
+  // order (a cache-friendly read).
   template <class F>
   void visit(const glm::vec3& centre, float reach, F&& f) const {
     if (index_.empty()) return;
@@ -95,7 +99,10 @@ class SampleGrid {
     for (int z = a.z; z <= b.z; ++z)
       for (int y = a.y; y <= b.y; ++y) {
         const size_t row = (size_t(z) * dims_[1] + y) * dims_[0];
-        for (uint32_t k = start_[row + a.x]; k < start_[row + b.x + 1]; ++k) f(index_[k]);
+        for (uint32_t k = start_[row + a.x]; k < start_[row + b.x + 1]; ++k) {
+          if constexpr (std::is_invocable_v<F&, uint32_t, const glm::vec3&>) f(index_[k], sorted_[k]);
+          else f(index_[k]);
+        }
       }
   }
 
@@ -110,7 +117,7 @@ class SampleGrid {
     out.start_.assign(start_.size(), 0);
     for (size_t c = 0; c + 1 < start_.size(); ++c) {
       for (uint32_t k = start_[c]; k < start_[c + 1]; ++k)
-        if (keep(index_[k])) out.index_.push_back(index_[k]);
+        if (keep(index_[k])) out.index_.push_back(index_[k]), out.sorted_.push_back(sorted_[k]);
       out.start_[c + 1] = uint32_t(out.index_.size());
     }
     return out;
@@ -129,6 +136,7 @@ class SampleGrid {
   float cell_ = 1.0f;
   int dims_[3] = {1, 1, 1};
   std::vector<uint32_t> start_, index_;
+  std::vector<glm::vec3> sorted_;  // points_[index_[k]]
 };
 
 }  // namespace
@@ -173,7 +181,7 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
   std::vector<float> gap(n, std::numeric_limits<float>::infinity());
   for (const FittedSphere& s : set.spheres)
     grid.visit(s.sphere.center, kReachPad * (s.sphere.radius + options.epsilon),
-               [&](uint32_t i) { gap[i] = std::min(gap[i], gap_of(samples.points[i], s.sphere)); });
+               [&](uint32_t i, const glm::vec3& p) { gap[i] = std::min(gap[i], gap_of(p, s.sphere)); });
   std::vector<uint32_t> region_count;
   for (const FittedSphere& s : set.spheres) {
     if (s.region >= region_count.size()) region_count.resize(s.region + 1, 0);
@@ -203,8 +211,8 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
   SampleGrid open = grid.subset([&](uint32_t i) { return gap[i] > options.epsilon; });
   auto covers = [&](const Sphere& s) {
     uint32_t g = 0;
-    open.visit(s.center, s.radius + options.epsilon, [&](uint32_t i) {
-      if (gap[i] > options.epsilon && gap_of(samples.points[i], s) <= options.epsilon) ++g;
+    open.visit(s.center, s.radius + options.epsilon, [&](uint32_t i, const glm::vec3& p) {
+      if (gap[i] > options.epsilon && gap_of(p, s) <= options.epsilon) ++g;
     });
     return g;
   };
@@ -222,15 +230,15 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
     gains.assign(radii.size(), 0);
     const float reach = *std::max_element(radii.begin(), radii.end()) + options.epsilon;
     if (std::none_of(costs.begin(), costs.end(), [](float c) { return std::isnan(c); })) {
-      open.visit(centre, reach, [&](uint32_t i) {
-        const float distance = glm::distance(samples.points[i], centre);
+      open.visit(centre, reach, [&](uint32_t, const glm::vec3& p) {
+        const float distance = glm::distance(p, centre);
         for (size_t v = 0; v < radii.size(); ++v)
           if (distance - radii[v] <= options.epsilon) ++gains[v];
       });
     } else {
       depths.assign(radii.size(), 0.0);
-      grid.visit(centre, reach, [&](uint32_t i) {
-        const float distance = glm::distance(samples.points[i], centre);
+      grid.visit(centre, reach, [&](uint32_t i, const glm::vec3& p) {
+        const float distance = glm::distance(p, centre);
         const bool is_open = gap[i] > options.epsilon;
         for (size_t v = 0; v < radii.size(); ++v) {
           const float d = distance - radii[v];
@@ -379,9 +387,9 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
       ++region_count[fs.region];
       ++stats.added;
       accepted = true;
-      grid.visit(fs.sphere.center, fs.sphere.radius + options.epsilon, [&](uint32_t i) {
+      grid.visit(fs.sphere.center, fs.sphere.radius + options.epsilon, [&](uint32_t i, const glm::vec3& p) {
         const bool was = gap[i] <= options.epsilon;
-        gap[i] = std::min(gap[i], gap_of(samples.points[i], fs.sphere));
+        gap[i] = std::min(gap[i], gap_of(p, fs.sphere));
         if (!was && gap[i] <= options.epsilon) ++covered;
       });
     }
@@ -400,16 +408,29 @@ uint32_t enforce_budget(const CoverageSamples& samples, float epsilon, uint32_t 
   const SampleGrid grid(samples.points, 4.0f * std::max(epsilon, 1e-6f));
   for (size_t k = 0; k < set.spheres.size(); ++k) {
     const Sphere& s = set.spheres[k].sphere;
-    grid.visit(s.center, kReachPad * (s.radius + epsilon), [&](uint32_t i) {
-      if (gap_of(samples.points[i], s) <= epsilon) {
+    grid.visit(s.center, kReachPad * (s.radius + epsilon), [&](uint32_t i, const glm::vec3& p) {
+      if (gap_of(p, s) <= epsilon) {
         covers[k].push_back(i);
         ++cover_count[i];
       }
     });
   }
-  auto sole_cover = [&](size_t k) {
-    return std::count_if(covers[k].begin(), covers[k].end(), [&](uint32_t i) { return cover_count[i] == 1; });
-  };
+  // Samples that each sphere alone covers, kept up to date on removals: a removal leaves a
+  // sample it covered to the one sphere left covering it, if one is (found by the sample's
+  // list of covering spheres).
+  std::vector<long> sole(set.spheres.size(), 0);
+  for (size_t k = 0; k < set.spheres.size(); ++k)
+    for (uint32_t i : covers[k]) sole[k] += cover_count[i] == 1 ? 1 : 0;
+  std::vector<uint32_t> first_cover(n + 1, 0), covered_by;
+  for (const auto& c : covers)
+    for (uint32_t i : c) ++first_cover[i + 1];
+  for (size_t i = 0; i < n; ++i) first_cover[i + 1] += first_cover[i];
+  covered_by.resize(first_cover[n]);
+  {
+    std::vector<uint32_t> next(first_cover.begin(), first_cover.end() - 1);
+    for (uint32_t k = 0; k < covers.size(); ++k)
+      for (uint32_t i : covers[k]) covered_by[next[i]++] = k;
+  }
   std::vector<uint32_t> per_region;
   for (const FittedSphere& s : set.spheres) {
     if (s.region >= per_region.size()) per_region.resize(s.region + 1, 0);
@@ -422,12 +443,15 @@ uint32_t enforce_budget(const CoverageSamples& samples, float epsilon, uint32_t 
     long best_score = 0;
     for (size_t k = set.spheres.size(); k-- > 0;) {
       if (!alive[k] || !eligible(k)) continue;
-      const long score = sole_cover(k);
+      const long score = sole[k];
       if (best == set.spheres.size() || score < best_score) { best = k; best_score = score; }
     }
     if (best == set.spheres.size()) return false;
     alive[best] = 0;
-    for (uint32_t i : covers[best]) --cover_count[i];
+    for (uint32_t i : covers[best])
+      if (--cover_count[i] == 1)
+        for (uint32_t c = first_cover[i]; c < first_cover[i + 1]; ++c)
+          if (alive[covered_by[c]]) ++sole[covered_by[c]];
     --per_region[set.spheres[best].region];
     --total;
     ++removed;
@@ -514,8 +538,8 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
       const glm::vec3 q = samples.points[i] + h * u;
       uint32_t count = 0, nearest = uint32_t(i);
       float best = glm::distance(q, samples.points[i]);
-      grid.visit(q, h, [&](uint32_t j) {
-        const float d = glm::distance(q, samples.points[j]);
+      grid.visit(q, h, [&](uint32_t j, const glm::vec3& pj) {
+        const float d = glm::distance(q, pj);
         if (d <= h) ++count;
         if (d < best || (d == best && j < nearest)) { best = d; nearest = j; }
       });
@@ -528,11 +552,11 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
 
   std::vector<uint32_t> cover(n, 0), inside(shell.size(), 0);
   for (const FittedSphere& fs : set.spheres) {
-    grid.visit(fs.sphere.center, fs.sphere.radius + eps, [&](uint32_t i) {
-      if (gap_of(samples.points[i], fs.sphere) <= eps) ++cover[i];
+    grid.visit(fs.sphere.center, fs.sphere.radius + eps, [&](uint32_t i, const glm::vec3& p) {
+      if (gap_of(p, fs.sphere) <= eps) ++cover[i];
     });
-    shell_grid.visit(fs.sphere.center, fs.sphere.radius, [&](uint32_t q) {
-      if (gap_of(shell[q], fs.sphere) < 0.0f) ++inside[q];
+    shell_grid.visit(fs.sphere.center, fs.sphere.radius, [&](uint32_t q, const glm::vec3& p) {
+      if (gap_of(p, fs.sphere) < 0.0f) ++inside[q];
     });
   }
   auto totals = [&] {
@@ -568,15 +592,15 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
       near_samples.clear();
       near_shell.clear();
       // A count above 1 is never this sphere's alone (was is 0 or 1): no distance needed.
-      grid.visit(s.center, reach + eps, [&](uint32_t i) {
+      grid.visit(s.center, reach + eps, [&](uint32_t i, const glm::vec3& p) {
         if (cover[i] > 1) return;
-        const int was = gap_of(samples.points[i], s) <= eps;
-        if (cover[i] == uint32_t(was)) near_samples.push_back({samples.points[i], 0.0f, was});
+        const int was = gap_of(p, s) <= eps;
+        if (cover[i] == uint32_t(was)) near_samples.push_back({p, 0.0f, was});
       });
-      shell_grid.visit(s.center, reach, [&](uint32_t q) {
+      shell_grid.visit(s.center, reach, [&](uint32_t q, const glm::vec3& p) {
         if (inside[q] > 1) return;
-        const int was = gap_of(shell[q], s) < 0.0f;
-        if (inside[q] == uint32_t(was)) near_shell.push_back({shell[q], weight[q], was});
+        const int was = gap_of(p, s) < 0.0f;
+        if (inside[q] == uint32_t(was)) near_shell.push_back({p, weight[q], was});
       });
     };
     // Score of replacing s by each of the moves (below): samples only this sphere covers minus
@@ -657,13 +681,13 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
         if (!(best_gain > 0.0)) break;
         // Take the move: update the counts.
         const float reach = std::max(s.radius, best.radius + glm::distance(s.center, best.center));
-        grid.visit(s.center, reach + eps, [&](uint32_t i) {
-          cover[i] += uint32_t(gap_of(samples.points[i], best) <= eps);
-          cover[i] -= uint32_t(gap_of(samples.points[i], s) <= eps);
+        grid.visit(s.center, reach + eps, [&](uint32_t i, const glm::vec3& p) {
+          cover[i] += uint32_t(gap_of(p, best) <= eps);
+          cover[i] -= uint32_t(gap_of(p, s) <= eps);
         });
-        shell_grid.visit(s.center, reach, [&](uint32_t q) {
-          inside[q] += uint32_t(gap_of(shell[q], best) < 0.0f);
-          inside[q] -= uint32_t(gap_of(shell[q], s) < 0.0f);
+        shell_grid.visit(s.center, reach, [&](uint32_t q, const glm::vec3& p) {
+          inside[q] += uint32_t(gap_of(p, best) < 0.0f);
+          inside[q] -= uint32_t(gap_of(p, s) < 0.0f);
         });
         s = best;
         depth = best_depth;

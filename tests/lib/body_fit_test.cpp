@@ -12,6 +12,7 @@
 #include "spherig/gap_fill.h"
 #include "spherig/mesh_query.h"
 #include "spherig/metrics.h"
+#include "spherig/random.h"
 #include "spherig/ray_caster.h"
 
 namespace spherig {
@@ -249,6 +250,78 @@ TEST(BodyFit, MedialCacheLeavesGapSpheresUnchanged) {
   // and some candidates cost something.
   ASSERT_EQ(cache.cost.size(), samples.value().points.size() * g.inflation.size());
   EXPECT_GT(std::count_if(cache.cost.begin(), cache.cost.end(), [](float c) { return c > 0.0f; }), 0);
+}
+
+// The budget removes what a plain reference removes: each time, among the eligible spheres,
+// the one that alone covers the fewest samples (counted afresh over every sample and sphere;
+// ties: the last), per region first, then overall without taking a region's last sphere.
+TEST(BodyFit, EnforceBudgetRemovesWhatABruteForceReferenceRemoves) {
+  const TriangleMesh m = test::box({-0.5f, -0.1f, -0.1f}, {0.5f, 0.1f, 0.1f});
+  std::vector<uint32_t> labels(m.triangles.size());
+  for (size_t t = 0; t < labels.size(); ++t) labels[t] = uint32_t(t % 3);
+  auto samples = coverage_samples(m, labels, 5000, 7);
+  ASSERT_TRUE(samples.ok());
+  const std::vector<glm::vec3>& points = samples.value().points;
+  const float epsilon = 0.01f;
+  Random random(21);
+  SphereSet set;
+  for (int k = 0; k < 60; ++k) {
+    FittedSphere fs;
+    fs.sphere = {points[size_t(random.uniform() * double(points.size()))], float(0.03 + 0.15 * random.uniform())};
+    fs.region = uint32_t(random.uniform() * 3.0);
+    set.spheres.push_back(fs);
+  }
+  auto reference = [&](uint32_t max_spheres, const std::vector<uint32_t>& region_budget) {
+    std::vector<char> alive(set.spheres.size(), 1);
+    auto sole = [&](size_t k) {
+      long count = 0;
+      for (const glm::vec3& p : points) {
+        if (glm::distance(p, set.spheres[k].sphere.center) - set.spheres[k].sphere.radius > epsilon) continue;
+        bool other = false;
+        for (size_t j = 0; j < set.spheres.size() && !other; ++j)
+          other = j != k && alive[j] &&
+                  glm::distance(p, set.spheres[j].sphere.center) - set.spheres[j].sphere.radius <= epsilon;
+        count += other ? 0 : 1;
+      }
+      return count;
+    };
+    auto in_region = [&](uint32_t r) {
+      uint32_t c = 0;
+      for (size_t k = 0; k < alive.size(); ++k) c += alive[k] && set.spheres[k].region == r ? 1 : 0;
+      return c;
+    };
+    auto remove_weakest = [&](auto eligible) {
+      size_t best = alive.size();
+      long best_score = 0;
+      for (size_t k = alive.size(); k-- > 0;) {
+        if (!alive[k] || !eligible(k)) continue;
+        const long score = sole(k);
+        if (best == alive.size() || score < best_score) best = k, best_score = score;
+      }
+      if (best < alive.size()) alive[best] = 0;
+      return best < alive.size();
+    };
+    for (uint32_t r = 0; r < region_budget.size(); ++r)
+      while (region_budget[r] > 0 && in_region(r) > region_budget[r])
+        if (!remove_weakest([&](size_t k) { return set.spheres[k].region == r; })) break;
+    while (max_spheres > 0 && size_t(std::count(alive.begin(), alive.end(), 1)) > max_spheres)
+      if (!remove_weakest([&](size_t k) { return in_region(set.spheres[k].region) > 1; })) break;
+    std::vector<uint32_t> kept;
+    for (uint32_t k = 0; k < alive.size(); ++k)
+      if (alive[k]) kept.push_back(k);
+    return kept;
+  };
+  for (const auto& [total, regions] : {std::pair(20u, std::vector<uint32_t>{}), std::pair(0u, std::vector<uint32_t>{4, 0, 9}),
+                                       std::pair(12u, std::vector<uint32_t>{6, 6, 6}), std::pair(2u, std::vector<uint32_t>{})}) {
+    SphereSet budgeted = set;
+    const uint32_t removed = enforce_budget(samples.value(), epsilon, total, regions, budgeted);
+    const std::vector<uint32_t> kept = reference(total, regions);
+    EXPECT_GT(removed, 10u) << total;
+    EXPECT_EQ(removed, set.spheres.size() - kept.size()) << total;
+    ASSERT_EQ(budgeted.spheres.size(), kept.size()) << total;
+    for (size_t k = 0; k < kept.size(); ++k)
+      EXPECT_EQ(std::memcmp(&budgeted.spheres[k], &set.spheres[kept[k]], sizeof(FittedSphere)), 0) << total << " " << k;
+  }
 }
 
 TEST(BodyFit, TightenedRadiiKeepCoverageAndDefiningPointsAndOnlyShrink) {
