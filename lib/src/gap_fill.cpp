@@ -538,10 +538,16 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
       const glm::vec3 q = samples.points[i] + h * u;
       uint32_t count = 0, nearest = uint32_t(i);
       float best = glm::distance(q, samples.points[i]);
+      // A squared distance above this (1e-5 beyond rounding's few ulps) is a distance above
+      // both h and best: such samples need no square root.
+      auto limit = [&] { return std::max(h, best) * std::max(h, best) * 1.00001f; };
+      float far = limit();
       grid.visit(q, h, [&](uint32_t j, const glm::vec3& pj) {
+        const glm::vec3 e = pj - q;
+        if (glm::dot(e, e) > far) return;
         const float d = glm::distance(q, pj);
         if (d <= h) ++count;
-        if (d < best || (d == best && j < nearest)) { best = d; nearest = j; }
+        if (d < best || (d == best && j < nearest)) { best = d; nearest = j; far = limit(); }
       });
       if (glm::dot(q - samples.points[nearest], samples.normals[nearest]) <= 0.0f) continue;
       shell.push_back(q);
