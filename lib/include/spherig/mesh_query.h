@@ -48,8 +48,9 @@ class MeshQuery {
   };
   static constexpr uint32_t kNoTriangle = UINT32_MAX;
   Nearest nearest(const glm::vec3& p, float within) const;
-  // Distance from p to triangle t as the searches compute it: distance(p, within) is the least
-  // of these below `within`, so it is below x <= within whenever this is.
+  // Distance from p to triangle t (< mesh().triangles.size()) as the searches compute it:
+  // distance(p, within) is the least of these below `within`, so it is below x <= within
+  // whenever this is.
   float triangle_distance(const glm::vec3& p, uint32_t t) const;
   // distance() for each point; `out` must have points.size() entries.
   void distances(std::span<const glm::vec3> points, std::span<float> out) const;
@@ -83,12 +84,13 @@ class MeshQuery {
 // `width` wide lists in each cell every triangle whose bounding box comes within `width` (and
 // a rounding slack) of the cell, and a point is near when one of its cell's triangles is
 // nearer than `width`, that distance computed as the query computes it. For many points and
-// one width (the overhang probes of trimming); about 27 entries per triangle no larger than
-// the width. Keeps a reference to `query`, which must outlive it.
+// one width (the overhang probes of trimming); 27 to 64 entries per triangle no larger than the
+// width, at most 128 cells a side. Keeps a reference to `query`, which must outlive it.
 class SurfaceBand {
  public:
   SurfaceBand(const MeshQuery& query, float width);
-  // query.distance(p, width) < width (false for a non-finite p).
+  // query.distance(p, width) < width, for a finite width > 0 (else never near) and a finite p
+  // (else not near).
   bool near(const glm::vec3& p) const;
 
  private:
