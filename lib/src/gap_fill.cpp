@@ -208,11 +208,12 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
     float score() const { return float(gain) - cost; }
   };
   // The samples uncovered at the start of a round (rebuilt each round; gaps only shrink).
-  SampleGrid open = grid.subset([&](uint32_t i) { return gap[i] > options.epsilon; });
+  auto uncovered = [&](uint32_t i) { return gap[i] > options.epsilon; };
+  SampleGrid open = grid.subset(uncovered);
   auto covers = [&](const Sphere& s) {
     uint32_t g = 0;
     open.visit(s.center, s.radius + options.epsilon, [&](uint32_t i, const glm::vec3& p) {
-      if (gap[i] > options.epsilon && gap_of(p, s) <= options.epsilon) ++g;
+      if (uncovered(i) && gap_of(p, s) <= options.epsilon) ++g;
     });
     return g;
   };
@@ -239,7 +240,7 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
       depths.assign(radii.size(), 0.0);
       grid.visit(centre, reach, [&](uint32_t i, const glm::vec3& p) {
         const float distance = glm::distance(p, centre);
-        const bool is_open = gap[i] > options.epsilon;
+        const bool is_open = uncovered(i);
         for (size_t v = 0; v < radii.size(); ++v) {
           const float d = distance - radii[v];
           if (is_open && d <= options.epsilon) ++gains[v];
@@ -272,7 +273,7 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
     // Candidates: the spare spheres (first round), and the medial ball of every k-th
     // uncovered sample not tried before.
     std::vector<Candidate> candidates;
-    if (!first_round) open = grid.subset([&](uint32_t i) { return gap[i] > options.epsilon; });
+    if (!first_round) open = grid.subset(uncovered);
     if (first_round)
       for (size_t k = 0; k < spares.spheres.size(); ++k)
         make(candidates, spares.spheres[k].sphere.center, std::span(&spares.spheres[k].sphere.radius, 1), n + k, 0,

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include <glm/common.hpp>
 #include <glm/geometric.hpp>
 
 #include "spherig/mesh_topology.h"
@@ -187,11 +188,14 @@ Result<MeshQuery> MeshQuery::build(const TriangleMesh& mesh) {
   impl->boxes.reserve(mesh.triangles.size());
   for (const glm::uvec3& t : mesh.triangles)
     impl->boxes.push_back({glm::min(glm::min(p[t.x], p[t.y]), p[t.z]), glm::max(glm::max(p[t.x], p[t.y]), p[t.z])});
-  for (const glm::vec3& v : p) impl->extent = std::max({impl->extent, std::abs(v.x), std::abs(v.y), std::abs(v.z)});
   for (int i = 0; i < 3; ++i) impl->directions[i] = glm::normalize(kInsideRayDirections[i]);
   glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
   for (const glm::vec3& v : p) lo = glm::min(lo, v), hi = glm::max(hi, v);
   impl->merge_tolerance = p.empty() ? 0.0f : 1e-5f * glm::distance(lo, hi);
+  if (!p.empty()) {
+    const glm::vec3 magnitude = glm::max(glm::abs(lo), glm::abs(hi));
+    impl->extent = std::max({magnitude.x, magnitude.y, magnitude.z});
+  }
 
   impl->device = rtcNewDevice(detail::kPortableIsa);
   if (!impl->device)
