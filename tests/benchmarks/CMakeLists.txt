@@ -38,7 +38,8 @@ target_compile_definitions(render_benchmark PRIVATE SPHERIG_DATA_DIR="${SPHERIG_
 # Crowds: characters refitted and queried per second with 1 and 2 threads, cost from 1 to 1,000.
 # The legacy per-character layout beside RigInstance's block needs CrowdUpdater's TBB loop.
 find_package(TBB REQUIRED)
-add_executable(crowd_benchmark crowd_benchmark.cpp)
+add_executable(crowd_benchmark crowd_benchmark.cpp ../support/allocation_counter.cpp)
+target_include_directories(crowd_benchmark PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(crowd_benchmark PRIVATE spherig_skinning spherig_runtime spherig_core benchmark::benchmark
                       TBB::tbb)
 target_compile_definitions(crowd_benchmark PRIVATE SPHERIG_DATA_DIR="${SPHERIG_DATA_DIR}")

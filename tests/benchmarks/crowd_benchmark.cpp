@@ -23,16 +23,13 @@
 #include <tbb/parallel_for.h>
 #include <tbb/partitioner.h>
 #include <tbb/task_arena.h>
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
-
 #include "spherig/character_rig.h"
 #include "spherig/crowd.h"
 #include "spherig/gltf_loader.h"
 #include "spherig/pose_sampler.h"
 #include "spherig/skinning.h"
 #include "spherig/sphere_refit.h"
+#include "support/allocation_counter.h"
 
 namespace {
 
@@ -182,16 +179,6 @@ void pose_crowd(const Fixture& f, uint64_t frame, std::span<Instance> crowd) {
   for (size_t i = 0; i < crowd.size(); ++i) pose_character(f, frame, i, crowd[i]);
 }
 
-// Bytes the heap has handed out (glibc; 0 elsewhere).
-double heap_bytes() {
-#if defined(__GLIBC__)
-  const struct mallinfo2 m = mallinfo2();
-  return double(m.uordblks) + double(m.hblkhd);
-#else
-  return 0.0;
-#endif
-}
-
 template <typename Instance>
 uint64_t crowd_hash(std::span<const Instance> crowd) {
   uint64_t h = 0xCBF29CE484222325ull;
@@ -232,9 +219,10 @@ void run_crowd(benchmark::State& state) {
   const bool in_tasks = state.range(3) != 0;
   std::vector<Instance> crowd;
   crowd.reserve(characters);
-  const double heap0 = heap_bytes();
+  const int64_t heap0 = test::thread_heap_bytes();  // this thread's: no other thread's frees
   for (uint32_t i = 0; i < characters; ++i) crowd.push_back(Layout<Instance>::create(f.rig));
-  if (characters == 1000) bytes_per_character()[int(state.range(2))] = (heap_bytes() - heap0) / characters;
+  if (characters == 1000)
+    bytes_per_character()[int(state.range(2))] = double(test::thread_heap_bytes() - heap0) / characters;
   typename Layout<Instance>::Updater pool(threads);
   uint64_t frame = 0;
   const auto update = [&] {
