@@ -272,6 +272,7 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
       po.outside_price =
           float(double(options.polish_weight) * double(samples.value().points.size()) / body_volume);
       po.first_step = epsilon;
+      po.sweeps = options.polish_sweeps;
       auto polished = polish_spheres(query.value(), samples.value(), po, fit.set);
       if (!polished) return polished.error();
       fit.polished = polished.value().moved;

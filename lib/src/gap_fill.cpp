@@ -583,13 +583,22 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
   };
   std::vector<Scored> near_samples, near_shell;
   std::vector<char> was_moved(set.spheres.size(), 0);
+  // Overhang bounds from the spheres on entry: later sweeps may not loosen them.
+  std::vector<float> limits(set.spheres.size());
+  for (size_t k = 0; k < set.spheres.size(); ++k) {
+    const Sphere& s = set.spheres[k].sphere;
+    limits[k] = std::max(options.max_overhang, s.radius - query.distance(s.center));
+  }
+  // Each sweep visits every sphere once; a later sphere's moves change which samples an
+  // earlier one alone covers, so another sweep finds moves the first could not.
+  for (uint32_t sweep = 0; sweep < options.sweeps; ++sweep)
   for (size_t k = 0; k < set.spheres.size(); ++k) {
     Sphere& s = set.spheres[k].sphere;
     if (!query.inside(s.center)) continue;
     defining.clear();
     for (const SurfaceSample& c : set.contacts_of(k)) defining.push_back(point_of(mesh, c));
     float depth = query.distance(s.center);
-    const float limit = std::max(options.max_overhang, s.radius - depth);
+    const float limit = limits[k];
     // Only the points whose count this sphere decides can change a move's score: samples that
     // it alone covers or that nothing covers, shell points that it alone holds or nothing
     // holds. They are gathered once per step size and taken move, within the reach of every
@@ -701,9 +710,9 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
         moved = true;
       }
     }
-    stats.moved += moved ? 1 : 0;
-    was_moved[k] = moved ? 1 : 0;
+    was_moved[k] |= moved ? 1 : 0;
   }
+  stats.moved = uint32_t(std::count(was_moved.begin(), was_moved.end(), 1));
   // Defining points a moved sphere left outside leave its definition (as trimming does; a
   // move kept at least one inside).
   SphereSet kept;

@@ -573,5 +573,45 @@ TEST(BodyFit, AbsurdParametersAreRefusedWithTheirName) {
   EXPECT_FALSE(fit_body(m, std::vector<uint32_t>(3, 0), one_region(m), BodyFitOptions{}).ok());
 }
 
+// A second sweep starts where the first ended and takes only moves that raise the score, so on
+// this box (where the first sweep leaves moves) it scores better by its own estimate, and the
+// overhang bound stays that of the spheres on entry.
+TEST(PolishSpheres, SecondSweepScoresAtLeastAsWell) {
+  const TriangleMesh m = test::box({-0.5f, -0.1f, -0.1f}, {0.5f, 0.1f, 0.1f});
+  const std::vector<uint32_t> labels(m.triangles.size(), 0);
+  BodyFitOptions o;
+  o.max_spheres = 10;
+  o.polish_weight = 0.0f;
+  o.tighten = false;
+  const BodyFit f = fit(m, labels, one_region(m), o);
+  auto samples = coverage_samples(m, labels, 20000, 5);
+  ASSERT_TRUE(samples.ok());
+  auto query = MeshQuery::build(m);
+  ASSERT_TRUE(query.ok());
+  PolishOptions po;
+  po.epsilon = o.coverage_epsilon * f.diagonal;
+  po.max_overhang = o.max_overhang * f.diagonal;
+  po.outside_price = 0.6f * 20000.0f / 0.04f;
+  po.first_step = po.epsilon;
+  auto score = [&](const PolishStats& st) { return st.coverage_after * 20000.0 - po.outside_price * st.outside_after; };
+  SphereSet one = f.set, two = f.set;
+  auto r1 = polish_spheres(query.value(), samples.value(), po, one);
+  ASSERT_TRUE(r1.ok()) << r1.error().message;
+  po.sweeps = 2;
+  auto r2 = polish_spheres(query.value(), samples.value(), po, two);
+  ASSERT_TRUE(r2.ok()) << r2.error().message;
+  EXPECT_EQ(r2.value().coverage_before, r1.value().coverage_before);
+  EXPECT_GT(score(r2.value()), score(r1.value()));
+  EXPECT_GE(r2.value().moved, r1.value().moved);
+  ASSERT_EQ(two.spheres.size(), f.set.spheres.size());
+  for (size_t k = 0; k < two.spheres.size(); ++k) {
+    const Sphere& s = two.spheres[k].sphere;
+    const Sphere& before = f.set.spheres[k].sphere;
+    EXPECT_LE(s.radius - query.value().distance(s.center),
+              std::max(po.max_overhang, before.radius - query.value().distance(before.center)) + 1e-6f);
+    EXPECT_GE(two.spheres[k].contact_count, std::min(1u, f.set.spheres[k].contact_count));
+  }
+}
+
 }  // namespace
 }  // namespace spherig

@@ -53,6 +53,7 @@ struct BodyFitOptions {
   // Within a budget that stops the gap pass short: pattern search on every sphere's centre and
   // radius (polish_spheres), outside volume priced at this weight (as outside_weight); 0 = off.
   float polish_weight = 0.4f;
+  uint32_t polish_sweeps = 2;       // passes of that search over the whole set
   bool tighten = true;              // at the end, shrink radii as far as coverage and defining points allow
   // Called with the share of the fit done, in [0, 1], rising, from the calling thread (e.g. a
   // progress bar); empty = none. It must not touch the fit's inputs.

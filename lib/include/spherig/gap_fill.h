@@ -106,6 +106,7 @@ struct PolishOptions {
   float first_step = 0.0f;     // largest step of centre and radius (model units); halved `steps` times
   uint32_t steps = 4;
   uint32_t moves_per_step = 8; // improving moves per sphere and step size, at most
+  uint32_t sweeps = 1;         // passes over the whole set (each sphere in set order per pass)
   uint64_t seed = 4;           // of the outside-shell points (below)
 };
 
@@ -117,7 +118,7 @@ struct PolishStats {
   double outside_after = 0.0;
 };
 
-// Pattern search over each sphere's centre and radius in turn (set order; steps of ±first_step
+// Pattern search over each sphere's centre and radius in turn (set order, `sweeps` times; steps of ±first_step
 // along x, y, z, each with the radius held or changed by ±first_step, and of the radius alone;
 // the best move is taken, the step halved when none helps): a move is taken when the samples
 // that only this sphere covers gain more than outside_price times the outside volume only it
@@ -127,7 +128,7 @@ struct PolishStats {
 // of its nearest sample's triangle. A move keeps at least one of the sphere's defining points
 // inside (those a moved sphere leaves outside leave its definition, as in trimming), its centre
 // inside the body (a step shorter than the centre's distance to the surface; a sphere whose
-// centre is outside does not move) and its overhang bound. Deterministic. Error: samples on
+// centre is outside does not move) and its overhang bound (as on entry, in every sweep). Deterministic. Error: samples on
 // triangles the query's mesh does not have.
 Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples& samples,
                                    const PolishOptions& options, SphereSet& set);
