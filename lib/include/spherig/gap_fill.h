@@ -118,18 +118,18 @@ struct PolishStats {
   double outside_after = 0.0;
 };
 
-// Pattern search over each sphere's centre and radius in turn (set order, `sweeps` times; steps of ±first_step
-// along x, y, z, each with the radius held or changed by ±first_step, and of the radius alone;
-// the best move is taken, the step halved when none helps): a move is taken when the samples
-// that only this sphere covers gain more than outside_price times the outside volume only it
-// holds. The outside volume is estimated on points of a shell of thickness max_overhang around
+// Pattern search over each sphere's centre and radius in turn (set order, `sweeps` passes; steps
+// of ±first_step along x, y, z, each with the radius held or changed by ±first_step, and of the
+// radius alone; the best move is taken, the step halved when none helps): a move is taken when
+// the samples that only this sphere covers gain more than outside_price times the outside volume
+// only it holds. The outside volume is estimated on points of a shell of thickness max_overhang around
 // the surface: one per sample, offset uniformly in a ball, weighted by the ball's volume over
 // the samples within reach (an unbiased volume estimate), outside when it lies on the outer side
 // of its nearest sample's triangle. A move keeps at least one of the sphere's defining points
 // inside (those a moved sphere leaves outside leave its definition, as in trimming), its centre
 // inside the body (a step shorter than the centre's distance to the surface; a sphere whose
-// centre is outside does not move) and its overhang bound (as on entry, in every sweep). Deterministic. Error: samples on
-// triangles the query's mesh does not have.
+// centre is outside does not move) and its overhang bound (that of entry, in every sweep).
+// Deterministic. Error: samples on triangles the query's mesh does not have.
 Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples& samples,
                                    const PolishOptions& options, SphereSet& set);
 
