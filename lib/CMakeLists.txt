@@ -12,7 +12,6 @@ add_library(spherig_core
   src/float_sphere.cpp
   src/level_selection.cpp
   src/gap_fill.cpp
-  src/edge_balls.cpp
   src/sphere_trim.cpp
   src/body_fit.cpp
   src/collision_filter.cpp

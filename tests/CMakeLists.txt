@@ -30,7 +30,6 @@ if(SPHERIG_TESTS)
   spherig_test(lib_tests
     SOURCES
       lib/mesh_topology_test.cpp
-      lib/edge_balls_test.cpp
       lib/region_axis_test.cpp
       lib/ray_caster_test.cpp
       lib/disk_traversal_test.cpp

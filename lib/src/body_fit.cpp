@@ -10,7 +10,6 @@
 #include <glm/geometric.hpp>
 
 #include "spherig/disk_traversal.h"
-#include "spherig/edge_balls.h"
 #include "spherig/gap_fill.h"
 #include "spherig/level_selection.h"
 #include "spherig/mesh_query.h"
@@ -152,8 +151,6 @@ Status validate_body_fit(std::span<const RegionFitSpec> regions, const BodyFitOp
                  std::to_string(regions.size()) + "): every region needs at least one sphere"};
   if (!(options.max_overhang >= 0.0f) || !std::isfinite(options.max_overhang))
     return Error{"max-overhang must be >= 0 (0 = off), got " + std::to_string(options.max_overhang)};
-  if (!(options.edge_angle >= 0.0f && options.edge_angle < 3.14159265f))
-    return Error{"edge angle must be in [0, pi) radians (0 = no edge balls), got " + std::to_string(options.edge_angle)};
   if (!(options.coverage_target >= 0.0f && options.coverage_target <= 1.0f))
     return Error{"coverage target must be in [0, 1], got " + std::to_string(options.coverage_target)};
   if (!(options.coverage_epsilon >= 0.0f) || !std::isfinite(options.coverage_epsilon))
@@ -233,13 +230,6 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
     }
     const double body_volume = volume;
     if (volume > 0.0) gap.outside_price = float(double(options.outside_weight) * area / volume);
-    // Edge balls reach face samples up to about 2.7 (h + ε) from the edge; seeds farther away
-    // have medial balls as good.
-    const std::vector<ConvexEdge> edges =
-        options.edge_angle > 0.0f ? convex_edges(mesh, options.edge_angle) : std::vector<ConvexEdge>{};
-    const float widest = gap.inflation.empty() ? 0.0f : *std::max_element(gap.inflation.begin(), gap.inflation.end());
-    const EdgeLocator locator(edges, 2.0f * (widest + epsilon));
-    if (!edges.empty()) gap.edges = &locator;
     MedialCache medial;
     auto stats = close_gaps(caster.value(), query.value(), samples.value(), gap, spares, fit.set, &medial);
     if (!stats) return stats.error();

@@ -15,7 +15,6 @@
 
 #include <glm/geometric.hpp>
 
-#include "spherig/edge_balls.h"
 #include "spherig/mesh_query.h"
 #include "spherig/random.h"
 #include "spherig/ray_caster.h"
@@ -268,36 +267,6 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
   if (medial.size() != n) medial.assign(n, std::numeric_limits<float>::quiet_NaN());
   if (cost.size() != n * variants + spares.spheres.size())
     cost.assign(n * variants + spares.spheres.size(), std::numeric_limits<float>::quiet_NaN());
-  std::vector<Sphere>& edge_ball_of = (cache ? *cache : own).edge;
-  std::vector<float>& edge_cost = (cache ? *cache : own).edge_cost;
-  if (options.edges && edge_ball_of.size() != n * variants) {
-    edge_ball_of.assign(n * variants, Sphere{glm::vec3(0.0f), std::numeric_limits<float>::quiet_NaN()});
-    edge_cost.assign(n * variants, std::numeric_limits<float>::quiet_NaN());
-  }
-  // Edge balls are the variants after the medial balls' (and their shifts').
-  const uint32_t edge_variant = (options.shifts + 1) * variants;
-  auto edge_candidates = [&](std::vector<Candidate>& out, size_t i) {
-    Sphere* balls = &edge_ball_of[i * variants];
-    if (std::isnan(balls[0].radius)) {
-      for (uint32_t v = 0; v < variants; ++v) balls[v] = Sphere{glm::vec3(0.0f), 0.0f};
-      if (const auto foot = options.edges->nearest(samples.points[i])) {
-        const ConvexEdge& e = options.edges->edges()[foot->edge];
-        for (uint32_t v = 0; v < variants; ++v) {
-          const float h = options.inflation[v];
-          Sphere b = edge_ball(e, foot->point, h, options.epsilon);
-          // Near a corner or across a thin part another face is nearer than the edge's two:
-          // the ball sticks out of it by no more than h either.
-          if (!query.inside(b.center)) continue;
-          b.radius = std::min(b.radius, query.distance(b.center, b.radius) + h);
-          if (b.radius > 0.0f) balls[v] = b;
-        }
-      }
-    }
-    for (uint32_t v = 0; v < variants; ++v)
-      if (balls[v].radius > 0.0f)
-        make(out, balls[v].center, std::span(&balls[v].radius, 1), i, edge_variant + v, samples.regions[i],
-             std::span(edge_cost).subspan(i * variants + v, 1));
-  };
   const float nudge = std::max(options.epsilon, 1e-6f) * 1e-3f;
   bool first_round = true;
   while (share() < options.coverage_target && budget_left()) {
@@ -319,7 +288,6 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
     for (size_t k = 0; k < seeds.size(); k += stride) {
       size_t i = seeds[k];
       tried[i] = 1;
-      if (options.edges) edge_candidates(candidates, i);
       for (uint32_t shift = 0; shift <= options.shifts; ++shift) {
         const glm::vec3 p = samples.points[i], nrm = samples.normals[i];
         float r = medial[i];
@@ -399,27 +367,15 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
         fs.level = kGapLevel;
         fs.method = FitMethod::kM1;
         fs.first_contact = uint32_t(set.contacts.size());
-        // An edge ball holds only the samples inside it (the seed may lie farther off, and
-        // growing the radius to it would raise the overhang), or when none is, the covered
-        // sample nearest to its surface.
-        const bool edge = c.variant >= edge_variant;
-        const float within = edge ? 0.0f : options.epsilon;
         std::vector<std::pair<float, uint32_t>> near;
         const glm::vec3 seed_point = samples.points[c.seed];
-        uint32_t nearest = uint32_t(c.seed);
-        float nearest_gap = std::numeric_limits<float>::infinity();
         grid.visit(c.sphere.center, c.sphere.radius + options.epsilon, [&](uint32_t i) {
-          if (samples.regions[i] != fs.region) return;
-          const float g = gap_of(samples.points[i], c.sphere);
-          if (edge && g <= options.epsilon && g < nearest_gap) nearest = i, nearest_gap = g;
-          if ((edge || i != c.seed) && g <= within) near.emplace_back(glm::distance(samples.points[i], seed_point), i);
+          if (i != c.seed && samples.regions[i] == fs.region && gap_of(samples.points[i], c.sphere) <= options.epsilon)
+            near.emplace_back(glm::distance(samples.points[i], seed_point), i);
         });
-        std::vector<uint32_t> defining;
-        if (!edge) defining.push_back(uint32_t(c.seed));
-        else if (near.empty()) defining.push_back(nearest);
-        const size_t keep = std::min<size_t>(
-            near.size(), options.max_contacts > defining.size() ? options.max_contacts - defining.size() : 0);
+        const size_t keep = std::min<size_t>(near.size(), options.max_contacts > 0 ? options.max_contacts - 1 : 0);
         std::partial_sort(near.begin(), near.begin() + keep, near.end());
+        std::vector<uint32_t> defining{uint32_t(c.seed)};
         for (size_t k = 0; k < keep; ++k) defining.push_back(near[k].second);
         for (uint32_t i : defining) {
           set.contacts.push_back(samples.samples[i]);

@@ -9,7 +9,6 @@
 #include <numeric>
 
 #include "lib/test_shapes.h"
-#include "spherig/edge_balls.h"
 #include "spherig/gap_fill.h"
 #include "spherig/mesh_query.h"
 #include "spherig/metrics.h"
@@ -251,59 +250,6 @@ TEST(BodyFit, MedialCacheLeavesGapSpheresUnchanged) {
   // and some candidates cost something.
   ASSERT_EQ(cache.cost.size(), samples.value().points.size() * g.inflation.size());
   EXPECT_GT(std::count_if(cache.cost.begin(), cache.cost.end(), [](float c) { return c > 0.0f; }), 0);
-}
-
-// Edge balls on a box within a budget: the pass is deterministic, every edge ball it knows has
-// its centre inside and sticks out of the box by at most its overhang (the inflation), and
-// gap spheres hold their defining points.
-TEST(BodyFit, EdgeBallCandidatesStayWithinTheirOverhangAndAreDeterministic) {
-  const TriangleMesh m = test::box({-0.5f, -0.1f, -0.15f}, {0.5f, 0.1f, 0.15f});
-  const std::vector<uint32_t> labels(m.triangles.size(), 0);
-  BodyFitOptions o;
-  o.gap_fill = false;
-  const BodyFit levels = fit(m, labels, one_region(m), o);
-  auto caster = RayCaster::create(m, labels);
-  ASSERT_TRUE(caster.ok()) << caster.error().message;
-  auto query = MeshQuery::build(m);
-  ASSERT_TRUE(query.ok());
-  auto samples = coverage_samples(m, labels, 20000, 5);
-  ASSERT_TRUE(samples.ok());
-  GapFillOptions g;
-  g.epsilon = 0.005f * levels.diagonal;
-  g.max_spheres = 40;
-  g.inflation = {0.0f, 0.005f * levels.diagonal, 0.01f * levels.diagonal};
-  g.outside_price = 2.0f / levels.diagonal;
-  const auto edges = convex_edges(m, 1.0f);
-  ASSERT_EQ(edges.size(), 12u);
-  const EdgeLocator locator(edges, 2.0f * (g.inflation.back() + g.epsilon));
-  g.edges = &locator;
-  const SphereSet spares;
-  MedialCache cache;
-  SphereSet a = levels.set, b = levels.set;
-  ASSERT_TRUE(close_gaps(caster.value(), query.value(), samples.value(), g, spares, a, &cache).ok());
-  ASSERT_TRUE(close_gaps(caster.value(), query.value(), samples.value(), g, spares, b).ok());
-  ASSERT_EQ(a.spheres.size(), b.spheres.size());
-  EXPECT_GT(a.spheres.size(), levels.set.spheres.size());
-  EXPECT_EQ(std::memcmp(a.spheres.data(), b.spheres.data(), a.spheres.size() * sizeof(FittedSphere)), 0);
-  ASSERT_EQ(a.contacts.size(), b.contacts.size());
-  EXPECT_EQ(std::memcmp(a.contacts.data(), b.contacts.data(), a.contacts.size() * sizeof(SurfaceSample)), 0);
-  ASSERT_EQ(cache.edge.size(), samples.value().points.size() * g.inflation.size());
-  size_t balls = 0;
-  const glm::vec3 lo(-0.5f, -0.1f, -0.15f), hi(0.5f, 0.1f, 0.15f);
-  for (size_t k = 0; k < cache.edge.size(); ++k) {
-    const Sphere& s = cache.edge[k];
-    if (!(s.radius > 0.0f)) continue;  // unknown (NaN) or none
-    ++balls;
-    EXPECT_TRUE(glm::all(glm::greaterThan(s.center, lo)) && glm::all(glm::lessThan(s.center, hi))) << k;
-    // On a box the farthest a ball reaches outside a face is radius minus the centre's depth.
-    const glm::vec3 depth = glm::min(s.center - lo, hi - s.center);
-    const float h = g.inflation[k % g.inflation.size()];
-    EXPECT_LE(s.radius - std::min({depth.x, depth.y, depth.z}), h + 1e-5f) << k;
-  }
-  EXPECT_GT(balls, 0u);
-  for (size_t k = levels.set.spheres.size(); k < a.spheres.size(); ++k)
-    for (const SurfaceSample& c : a.contacts_of(k))
-      EXPECT_LE(glm::distance(contact_point(m, c), a.spheres[k].sphere.center), a.spheres[k].sphere.radius * (1.0f + 1e-6f));
 }
 
 // The budget removes what a plain reference removes: each time, among the eligible spheres,
@@ -624,9 +570,6 @@ TEST(BodyFit, AbsurdParametersAreRefusedWithTheirName) {
   o = {};
   o.delta = std::nanf("");
   EXPECT_NE(message(o).find("delta"), std::string::npos);
-  o = {};
-  o.edge_angle = 4.0f;
-  EXPECT_NE(message(o).find("edge angle"), std::string::npos);
   EXPECT_FALSE(fit_body(m, std::vector<uint32_t>(3, 0), one_region(m), BodyFitOptions{}).ok());
 }
 

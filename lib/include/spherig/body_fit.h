@@ -49,9 +49,6 @@ struct BodyFitOptions {
   std::vector<float> gap_inflation = {0.0f, 0.005f, 0.01f};
   float outside_weight = 0.6f;      // coverage share a gap sphere must win per outside-volume share it adds
   uint32_t gap_shifts = 1;          // extra candidates from seeds moved to the middle of their patch
-  // Convex edges whose faces' normals differ by more than this (radians) get edge-ball gap
-  // candidates (edge_balls.h), one per gap inflation as its overhang; 0 = none.
-  float edge_angle = 1.0f;
   uint32_t refill_rounds = 8;       // within a budget: drop the weakest spheres and cover again (0 = off)
   // Within a budget that stops the gap pass short: pattern search on every sphere's centre and
   // radius (polish_spheres), outside volume priced at this weight (as outside_weight); 0 = off.

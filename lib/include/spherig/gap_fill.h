@@ -16,7 +16,6 @@ namespace spherig {
 
 class RayCaster;
 class MeshQuery;
-class EdgeLocator;
 
 // Surface samples (the gap pass's own, not METRICS.md's) with what the pass needs of them.
 struct CoverageSamples {
@@ -47,10 +46,6 @@ struct GapFillOptions {
   // Times a seed moves to the sample nearest the middle of the uncovered patch around it,
   // each giving another medial ball (and its inflations) as a candidate.
   uint32_t shifts = 0;
-  // Sharp convex edges (edge_balls.h): an uncovered sample within the locator's reach of one
-  // also seeds the edge balls at its nearest point of that edge, one per inflation (as the
-  // overhang over the faces beside it). Null = none.
-  const EdgeLocator* edges = nullptr;
 };
 
 struct GapFillStats {
@@ -68,10 +63,6 @@ struct MedialCache {
   // Outside-volume price per candidate: sample i's medial ball inflated by inflation[v] at
   // i * inflation.size() + v, then the spares.
   std::vector<float> cost;
-  // The edge ball of sample i and inflation v at i * inflation.size() + v (radius 0: none) and
-  // its outside-volume price.
-  std::vector<Sphere> edge;
-  std::vector<float> edge_cost;
 };
 
 // Adds spheres to `set` (appended) by greedy set cover of the uncovered samples. Candidates
@@ -84,10 +75,6 @@ struct MedialCache {
 // first (lazy greedy); candidates whose score is not positive are never added; rounds of new
 // candidates follow until the target or the budget is reached. A medial sphere's defining points are p and the covered samples nearest to it (at
 // most max_contacts), all inside it: the radius grows to hold them, by less than epsilon.
-// With options.edges, samples near a sharp convex edge also seed edge balls (kGapLevel, kM1),
-// shrunk to their distance to the surface plus the overhang if they would stick out more
-// elsewhere (and none when the centre is outside); their defining points are the samples
-// inside them nearest the seed (the seed alone, radius grown, when none is).
 // `cache` (optional) keeps the medial radii for the next call; results do not depend on it.
 Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query, const CoverageSamples& samples,
                                 const GapFillOptions& options, const SphereSet& spares, SphereSet& set,
