@@ -1,6 +1,6 @@
 // `spherig bench self-collision FILE... [--clip NAME|all] [--fps 30] [--spheres spheres.json]
-// [--refit closed|ceres|rigid] [--offsets none|mean|p90|max|direction] [--csv frames.csv] [--json]
-// [--wall-clock]`: plays every clip, answers
+// [--refit closed|ceres|rigid] [--offsets none|mean|p90|max|direction] [--coherence S]
+// [--timing in-order|repeat] [--csv frames.csv] [--json] [--wall-clock]`: plays every clip, answers
 // self-collision on the refitted spheres and on the fully skinned mesh (the exact ground truth,
 // METRICS.md "Self-collision against exact ground truth", self_collision.h) and prints per
 // character and clip precision, recall, F1 over the items (frame, region pair), the worst miss,
@@ -33,6 +33,9 @@ namespace {
 constexpr const char* kBaseline = "Embree 3 rtcCollide + exact triangle tests";
 // Most first-contact exact queries per frame averaged for its time (each takes 10-1000 us).
 constexpr uint32_t kExactRepeat = 10;
+// The sphere queries' candidate-list skin (SelfCollisionOptions::coherence, fraction of D):
+// docs/self_collision.md, skins tried.
+constexpr double kDefaultCoherence = 0.005;
 
 struct BenchCommand {
   std::vector<std::string> files;
@@ -45,6 +48,8 @@ struct BenchCommand {
   double margin = 0.0;
   std::string offsets = "direction";
   uint32_t repeat = 100;
+  double coherence = kDefaultCoherence;
+  std::string timing = "in-order";
   std::string csv;
   bool json = false;
   bool wall_clock = false;
@@ -76,6 +81,7 @@ struct ClipTally {
   std::vector<ItemCounts> by_pair;  // per filter pair (SelfCollision::pairs order)
   double refit_s = 0, sphere_query_s = 0, sphere_all_s = 0, pose_s = 0, mesh_s = 0, exact_query_s = 0,
          exact_full_s = 0;
+  double list_builds = 0;  // candidate lists built per pass over the frames (coherence)
   void add(const ClipTally& o) {
     frames += o.frames;
     items.add(o.items);
@@ -85,6 +91,7 @@ struct ClipTally {
     refit_s += o.refit_s, sphere_query_s += o.sphere_query_s, sphere_all_s += o.sphere_all_s;
     pose_s += o.pose_s, mesh_s += o.mesh_s;
     exact_query_s += o.exact_query_s, exact_full_s += o.exact_full_s;
+    list_builds += o.list_builds;
   }
   double mean(double sum) const { return frames ? sum / frames : 0.0; }
   double sphere_path_s() const { return mean(refit_s + sphere_query_s); }
@@ -129,6 +136,7 @@ nlohmann::json tally_json(const std::string& file, const ClipTally& c, const Reg
                       {"sphere_path_s", c.sphere_path_s()},
                       {"exact_path_s", c.exact_path_s()},
                       {"path_ratio", c.path_ratio()},
+                      {"sphere_list_builds", c.list_builds},
                       {"baseline", kBaseline}};
   if (c.worst.any)
     j["worst_miss"] = {{"frame", c.worst.frame},
@@ -167,6 +175,7 @@ void print_tally(const ClipTally& c, const RegionMap& regions, std::span<const R
   std::printf("  query: spheres %s, exact %s (full counts %s): exact/sphere %.0fx  [goal >= 500x: %s]\n",
               format_time(c.mean(c.sphere_query_s)).c_str(), format_time(c.mean(c.exact_query_s)).c_str(),
               format_time(c.mean(c.exact_full_s)).c_str(), ratio, ratio >= 500.0 ? "met" : "MISSED");
+  std::printf("  sphere candidate lists built (coherence): %.4g in %u frames\n", c.list_builds, c.frames);
   std::printf("  every sphere contact (not only the deepest per pair): %s, exact/sphere %.0fx\n",
               format_time(c.mean(c.sphere_all_s)).c_str(),
               c.sphere_all_s > 0 ? c.exact_query_s / c.sphere_all_s : 0.0);
@@ -222,6 +231,7 @@ int bench_file(const BenchCommand& cmd, const std::string& file, const Character
   options.include = cmd.include;
   options.exclude = cmd.exclude;
   options.margin = float(cmd.margin);
+  options.coherence = float(cmd.coherence);
   auto made = SelfCollision::create(character, regions, triangle_region, sphere_region, sphere_joint, options);
   if (!made) return fail(file + ": " + made.error().message);
   SelfCollision& sc = made.value();
@@ -251,34 +261,52 @@ int bench_file(const BenchCommand& cmd, const std::string& file, const Character
   };
   auto seconds = [](double a, double b) { return b - a; };
   const bool tty = stderr_is_tty() && !cmd.json;
+  const bool in_order = cmd.timing == "in-order";
   std::vector<ClipTally> tallies;
+  std::vector<Sphere> clip_spheres;     // in-order timing: this clip's spheres, frame after frame
+  std::vector<glm::mat4> clip_frames;   // and its skinning matrices (the direction offsets' frames)
+  struct FrameTimes {
+    double refit_s, all_s, query_s, pose_s, mesh_s, exact_s, full_s;
+    ItemCounts items;
+  };
+  std::vector<FrameTimes> frame_times;
   for (const Clip* clip : clips) {
     ClipTally tally;
     tally.name = clip->name;
     tally.by_pair.resize(sc.pairs().size());
     refit.reset();
+    sc.forget_coherence();
     const uint32_t frames = uint32_t(std::floor(double(clip->duration) * cmd.fps + 1e-6)) + 1;
+    clip_spheres.clear();
+    clip_frames.clear();
+    frame_times.clear();
+    const double builds_before = double(sc.coherence_builds());
     for (uint32_t k = 0; k < frames; ++k) {
       const float t = float(double(clip->start) + double(k) / cmd.fps);
       auto frame_fail = [&](const std::string& what) {
         return fail(file + ": " + clip->name + " frame " + std::to_string(k) + ": " + what);
       };
-      // Sphere path: pose + subset skinning + refit, then the query (repeated for a stable mean):
-      // every contact, then the deepest per region pair (the items; the state kept).
+      // Sphere path: pose + subset skinning + refit, then the query: with --timing repeat timed
+      // here (repeated for a stable mean: every contact, then the deepest per region pair, the
+      // items); in order, once for the items here and timed after the clip.
       const double t0 = now();
       if (Status s = refit.update(clip, t, TimeWrap::kClamp); !s) return frame_fail(s.message());
       const double t1 = now();
-      for (uint32_t r = 0; r < cmd.repeat; ++r)
-        if (Status s = sc.query_spheres(refit.spheres(), ContactMode::kAll, refit.pose().skinning); !s)
-          return frame_fail(s.message());
+      const uint32_t sphere_repeat = in_order ? 1 : cmd.repeat;
+      if (!in_order)
+        for (uint32_t r = 0; r < cmd.repeat; ++r)
+          if (Status s = sc.query_spheres(refit.spheres(), ContactMode::kAll, refit.pose().skinning); !s)
+            return frame_fail(s.message());
       const double t1b = now();
-      for (uint32_t r = 0; r < cmd.repeat; ++r)
+      for (uint32_t r = 0; r < sphere_repeat; ++r)
         if (Status s = sc.query_spheres(refit.spheres(), ContactMode::kDeepestPerRegionPair, refit.pose().skinning); !s)
           return frame_fail(s.message());
       const double t2 = now();
+      clip_spheres.insert(clip_spheres.end(), refit.spheres().begin(), refit.spheres().end());
+      clip_frames.insert(clip_frames.end(), refit.pose().skinning.begin(), refit.pose().skinning.end());
       // Exact path: pose + full-mesh skinning + BVH refit, then the first-contact query (the
-      // fastest exact answer to "do these regions touch"; repeated like the sphere query, up to
-      // kExactRepeat times, so both are timed warm), then the full counts for the report.
+      // fastest exact answer to "do these regions touch"; repeated up to kExactRepeat times, so
+      // it is timed warm), then the full counts for the report.
       sample_pose(character, clip, t, TimeWrap::kClamp, pose);
       const double t3 = now();
       if (Status s = sc.pose_mesh(pose.skinning); !s) return frame_fail(s.message());
@@ -290,14 +318,11 @@ int bench_file(const BenchCommand& cmd, const std::string& file, const Character
       if (Status s = sc.query_exact(ExactContactMode::kFull); !s) return frame_fail(s.message());
       const double t6 = now();
 
-      const double refit_s = seconds(t0, t1), all_s = seconds(t1, t1b) / cmd.repeat;
-      const double query_s = seconds(t1b, t2) / cmd.repeat, pose_s = seconds(t2, t3);
-      const double mesh_s = seconds(t3, t4), exact_s = seconds(t4, t5) / exact_repeat, full_s = seconds(t5, t6);
-      const ItemCounts n = sc.count_items();
-      tally.items.add(n);
+      frame_times.push_back({seconds(t0, t1), seconds(t1, t1b) / cmd.repeat, seconds(t1b, t2) / cmd.repeat,
+                             seconds(t2, t3), seconds(t3, t4), seconds(t4, t5) / exact_repeat, seconds(t5, t6),
+                             sc.count_items()});
+      tally.items.add(frame_times.back().items);
       ++tally.frames;
-      tally.refit_s += refit_s, tally.sphere_query_s += query_s, tally.sphere_all_s += all_s, tally.pose_s += pose_s;
-      tally.mesh_s += mesh_s, tally.exact_query_s += exact_s, tally.exact_full_s += full_s;
       for (size_t i = 0; i < sc.pairs().size(); ++i) {
         const ExactPairContact& e = sc.exact()[i];
         const bool sphere = sc.sphere_contact()[i] != 0;
@@ -309,16 +334,52 @@ int bench_file(const BenchCommand& cmd, const std::string& file, const Character
         Miss m{true, k, t, sc.pairs()[i], e.intersecting_pairs, e.close_pairs, e.min_distance};
         if (m.worse_than(tally.worst)) tally.worst = m;
       }
+      if (tty) std::fprintf(stderr, "\r%s: frame %u/%u ", clip->name.c_str(), k + 1, frames);
+    }
+    if (tty) std::fprintf(stderr, "\r%60s\r", "");
+    tally.list_builds = double(sc.coherence_builds()) - builds_before;
+    if (in_order) {
+      // --repeat passes over the clip's frames in order, each pass between two clock reads,
+      // each after a cut (forget_coherence: its first frame builds the list): the mean per
+      // frame of every contact, then of the deepest per region pair.
+      const size_t n = sphere_count, slots = refit.pose().skinning.size();
+      const auto play = [&](ContactMode mode) -> std::optional<double> {
+        double total = 0.0;
+        for (uint32_t r = 0; r < cmd.repeat; ++r) {
+          sc.forget_coherence();
+          const double start = now();
+          for (uint32_t k = 0; k < frames; ++k)
+            if (Status s = sc.query_spheres(std::span(clip_spheres).subspan(k * n, n), mode,
+                                            std::span(clip_frames).subspan(k * slots, slots));
+                !s)
+              return std::nullopt;
+          total += now() - start;
+        }
+        return total / cmd.repeat / frames;
+      };
+      const std::optional<double> all_s = play(ContactMode::kAll);
+      const double builds = double(sc.coherence_builds());
+      const std::optional<double> query_s = play(ContactMode::kDeepestPerRegionPair);
+      if (!all_s || !query_s) return fail(file + ": " + clip->name + ": a sphere query failed when replayed");
+      tally.list_builds = (double(sc.coherence_builds()) - builds) / cmd.repeat;
+      for (FrameTimes& f : frame_times) f.all_s = *all_s, f.query_s = *query_s;
+    }
+    for (uint32_t k = 0; k < frames; ++k) {
+      const FrameTimes& f = frame_times[k];
+      tally.refit_s += f.refit_s, tally.sphere_query_s += f.query_s, tally.sphere_all_s += f.all_s;
+      tally.pose_s += f.pose_s, tally.mesh_s += f.mesh_s, tally.exact_query_s += f.exact_s;
+      tally.exact_full_s += f.full_s;
+      const float t = float(double(clip->start) + double(k) / cmd.fps);
+      const ItemCounts& n = f.items;
       char row[512];
       std::snprintf(row, sizeof row, "%s,%s,%u,%.9g,%llu,%llu,%llu,%llu,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
                     nlohmann::json(file).dump().c_str(), nlohmann::json(clip->name).dump().c_str(), k, double(t),
                     (unsigned long long)n.items, (unsigned long long)n.tp, (unsigned long long)n.fp,
-                    (unsigned long long)n.fn, query_s, exact_s, full_s, refit_s, refit_s + query_s, pose_s, mesh_s,
-                    pose_s + mesh_s + exact_s, (pose_s + mesh_s + exact_s) / (refit_s + query_s), all_s);
+                    (unsigned long long)n.fn, f.query_s, f.exact_s, f.full_s, f.refit_s, f.refit_s + f.query_s,
+                    f.pose_s, f.mesh_s, f.pose_s + f.mesh_s + f.exact_s,
+                    (f.pose_s + f.mesh_s + f.exact_s) / (f.refit_s + f.query_s), f.all_s);
       csv += row;
-      if (tty) std::fprintf(stderr, "\r%s: frame %u/%u ", clip->name.c_str(), k + 1, frames);
     }
-    if (tty) std::fprintf(stderr, "\r%60s\r", "");
     tallies.push_back(std::move(tally));
   }
   ClipTally all;
@@ -340,9 +401,10 @@ int bench_file(const BenchCommand& cmd, const std::string& file, const Character
   if (cmd.margin > 0) std::printf(" or gap <= %.3g %% D", 100.0 * cmd.margin);
   if (cmd.offsets != "none")
     std::printf(" with per-sphere offsets from the rest fit (--offsets %s: tau/2 - surface offset)", cmd.offsets.c_str());
-  std::printf("\n  baseline: %s (first-contact mode, single thread); sphere query mean of %u repeats per frame, "
-              "exact of %u; %s\n",
-              kBaseline, cmd.repeat, std::min(cmd.repeat, kExactRepeat),
+  std::printf("\n  baseline: %s (first-contact mode, single thread); sphere query (coherence %.3g %% D) mean of "
+              "%u %s, exact of %u repeats per frame; %s\n",
+              kBaseline, 100.0 * cmd.coherence, cmd.repeat,
+              in_order ? "passes over the clip's frames in order" : "repeats per frame", std::min(cmd.repeat, kExactRepeat),
               cmd.wall_clock ? "wall clock" : "thread CPU time");
   for (const ClipTally& c : tallies) print_tally(c, regions, sc.pairs(), diagonal);
   if (tallies.size() > 1) print_tally(all, regions, sc.pairs(), diagonal);
@@ -355,6 +417,9 @@ int run_bench(const BenchCommand& cmd) {
   if (!(cmd.fps > 0.0) || !std::isfinite(cmd.fps) || cmd.fps > 10000.0)
     return fail("--fps " + std::to_string(cmd.fps) + ": must be in (0, 10000]");
   if (cmd.repeat == 0) return fail("--repeat: must be >= 1");
+  if (!(cmd.coherence >= 0.0) || !std::isfinite(cmd.coherence)) return fail("--coherence: must be finite and >= 0");
+  if (cmd.timing != "in-order" && cmd.timing != "repeat")
+    return fail("--timing " + cmd.timing + ": expected in-order or repeat");
   if (!(cmd.margin >= 0.0) || !std::isfinite(cmd.margin)) return fail("--margin: must be finite and >= 0");
   if (auto o = parse_offsets(cmd.offsets); !o) return fail(o.error().message);
   if (!cmd.spheres.empty() && cmd.files.size() != 1) return fail("--spheres: give exactly one FILE with it");
@@ -396,7 +461,15 @@ void add_bench_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--margin", c->margin, "sphere contact also for gaps <= margin (fraction of D)")
       ->capture_default_str();
   add_offsets_option(*cmd, c->offsets);
-  cmd->add_option("--repeat", c->repeat, "sphere queries per frame averaged for the time")->capture_default_str();
+  cmd->add_option("--repeat", c->repeat,
+                  "sphere query: passes over each clip (in order) or queries per frame (repeat) averaged for the time")
+      ->capture_default_str();
+  cmd->add_option("--coherence", c->coherence,
+                  "sphere query: skin of the candidate list kept between frames (fraction of D; 0: off)")
+      ->capture_default_str();
+  cmd->add_option("--timing", c->timing,
+                  "sphere query timing: in-order (passes over the clip's frames) or repeat (each frame --repeat times)")
+      ->capture_default_str();
   cmd->add_option("--csv", c->csv, "per-frame CSV");
   cmd->add_flag("--wall-clock", c->wall_clock, "time with the wall clock instead of this thread's CPU time");
   cmd->add_flag("--json", c->json, "one JSON summary object per line, per character and clip");

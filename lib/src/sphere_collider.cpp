@@ -282,12 +282,16 @@ Status SphereCollider::set_offsets(std::span<const float> offsets) {
   for (size_t i = 0; i < offsets.size(); ++i)
     if (!std::isfinite(offsets[i])) return Error{"offsets[" + std::to_string(i) + "]: must be finite"};
   offsets_.assign(offsets.begin(), offsets.end());
+  max_abs_offset_ = 0.0f;
+  for (float o : offsets_) max_abs_offset_ = std::max(max_abs_offset_, std::abs(o));
+  list_valid_ = false;
   for (size_t k = 0; k < members_.size(); ++k) member_offset_[4 * k + 3] = members_[k] == kNoId ? 0.0f : offsets_[members_[k]];
   grid_ = 0;
   table_.clear();
   borrowed_table_ = {};
   frame_slots_.clear();
   quadrant_max_.clear();
+  smallest_offset_.clear();
   frame_bound_ = 0;
   frame_rows_.clear();
   frame_stamp_.clear();
@@ -324,9 +328,11 @@ Status SphereCollider::set_direction_offsets(std::span<const float> table, uint3
   // negative one <= grid / 2; rows likewise with y. Bin 0 (the zero or a non-finite
   // direction) is in every quadrant.
   quadrant_max_.assign(5 * n, 0.0f);
+  smallest_offset_.assign(n, 0.0f);
   const uint32_t half = grid / 2;
   for (size_t i = 0; i < n; ++i) {
     const float* own = &table[i * bins];
+    smallest_offset_[i] = *std::min_element(own, own + bins);
     for (uint32_t q = 0; q < 4; ++q) {
       const uint32_t c0 = q & 1 ? half : 0, c1 = q & 1 ? grid - 1 : std::min(half, grid - 1);
       const uint32_t r0 = q & 2 ? half : 0, r1 = q & 2 ? grid - 1 : std::min(half, grid - 1);
@@ -356,13 +362,17 @@ bool SphereCollider::touch_directional(uint32_t a, uint32_t b, const Sink& sink)
   const Sphere& sa = sink.spheres[a];
   const Sphere& sb = sink.spheres[b];
   const glm::vec3 v = sb.center - sa.center;
+  const float d2 = glm::dot(v, v);
+  // A pair within reach under each sphere's smallest offset is within it under any bins' (the
+  // same monotonic argument as the quadrant bound below): no frame, no bin needed.
+  const float least = (sa.radius + smallest_offset_[a] + sink.half_margin) + (sb.radius + smallest_offset_[b] + sink.half_margin);
+  if (least >= 0.0f && d2 <= least * least) return true;
   const size_t bins = size_t(grid_) * grid_;
   const std::span<const float> table = direction_offsets();
   const F4 vx = splat4(v.x), vy = splat4(v.y), vz = splat4(v.z);
   const F4 wa4 = apply_columns(frame_rows(frame_slots_[a], sink), vx, vy, vz);
   const F4 wb4 = apply_columns(frame_rows(frame_slots_[b], sink), -vx, -vy, -vz);
   const glm::vec3 wa(wa4[0], wa4[1], wa4[2]), wb(wb4[0], wb4[1], wb4[2]);
-  const float d2 = glm::dot(v, v);
   // First each side's bound over the quadrant of its direction: >= its bin's offset, so this
   // sum is >= the rule's (float addition is monotonic) and a pair it rejects, the rule does.
   const float qa = quadrant_max_[5 * size_t(a) + quadrant(wa)], qb = quadrant_max_[5 * size_t(b) + quadrant(wb)];
@@ -375,6 +385,7 @@ bool SphereCollider::touch_directional(uint32_t a, uint32_t b, const Sink& sink)
   return sum >= 0.0f && d2 <= sum * sum;
 }
 
+template <bool kCollect>
 bool SphereCollider::sweep(uint32_t slot, bool cull, Sink& sink) {
   const SlotRange& s = slot_ranges_[slot];
   const uint32_t rb = pair_regions_[slot].b;
@@ -407,8 +418,13 @@ bool SphereCollider::sweep(uint32_t slot, bool cull, Sink& sink) {
       for (uint32_t hit = mask4((dx * dx + dy * dy + dz * dz <= sum * sum) & (sum >= 0.0f)); hit != 0; hit &= hit - 1) {
         const uint32_t j = j0 + uint32_t(std::countr_zero(hit));
         const uint32_t a = std::min(members_[i], members_[j]), b = std::max(members_[i], members_[j]);
-        if (grid_ != 0 && !touch_directional(a, b, sink)) continue;
-        if (!record(slot, a, b, sink)) return false;
+        if constexpr (kCollect) {
+          if (list_size_ == list_.size()) return false;
+          list_[list_size_++] = {slot, a, b};
+        } else {
+          if (grid_ != 0 && !touch_directional(a, b, sink)) continue;
+          if (!record(slot, a, b, sink)) return false;
+        }
       }
     }
   }
@@ -440,15 +456,9 @@ bool SphereCollider::record(uint32_t slot, uint32_t a, uint32_t b, Sink& sink) {
   return sink.mode != ContactMode::kAny;
 }
 
-Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spheres, const ContactQuery& query,
-                                                   std::span<Contact> contacts,
-                                                   std::span<RegionPairContact> summary) {
-  if (Status s = check_query(spheres, regions_.size(), query); !s) return Error{s.message()};
-  if (grid_ != 0 && query.frames.size() < frame_bound_)
-    return Error{"query.frames: " + std::to_string(query.frames.size()) + " given, the direction offsets use " +
-                 std::to_string(frame_bound_)};
+// Forced inline: the query from scratch keeps one copy of it (as before it was split out).
+[[gnu::always_inline]] inline Status SphereCollider::gather(std::span<const Sphere> spheres, float reach_pad) {
   const uint32_t regions = filter_.region_count();
-  const float half_margin = 0.5f * query.margin;
   // Gather by region into 4-float rows (x, y, z, reach), validating without branches (centre
   // in ±FLT_MAX, radius in [0, FLT_MAX]: NaN fails both) and boxing each region.
   const Sphere* in = spheres.data();
@@ -457,7 +467,7 @@ Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spher
   float* __restrict packed = packed_.data();
   float* __restrict boxes = region_boxes_.data();
   float* __restrict splats = region_splats_.data();
-  const F4 margin4 = {-0.0f, -0.0f, -0.0f, half_margin};  // x + -0 = x for every x
+  const F4 margin4 = {-0.0f, -0.0f, -0.0f, reach_pad};  // x + -0 = x for every x
   // Validity: every v - v is 0 exactly when v is finite (inf - inf and NaN give NaN), and the
   // smallest radius is >= 0.
   F4 nonfinite = {}, smallest = splat4(FLT_MAX);
@@ -467,7 +477,7 @@ Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spher
       const F4 v = load4(&in[members[k]].center.x);
       nonfinite += v - v;
       smallest = min4(smallest, v);
-      const F4 p = (v + load4(member_offset + 4 * size_t(k))) + margin4;  // reach = (r + o) + margin / 2
+      const F4 p = (v + load4(member_offset + 4 * size_t(k))) + margin4;  // reach = (r + o) + pad
       store4(packed + 4 * size_t(k), p);
       const F4 h = max4(splat4(p[3]), F4{});
       lo = min4(lo, v - h);
@@ -482,16 +492,130 @@ Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spher
     store4(splat, splat4(lo[0])), store4(splat + 4, splat4(lo[1])), store4(splat + 8, splat4(lo[2]));
     store4(splat + 12, splat4(hi[0])), store4(splat + 16, splat4(hi[1])), store4(splat + 20, splat4(hi[2]));
   }
-  if (mask4(nonfinite == 0.0f) != 15u || !(smallest[3] >= 0.0f))
-    return Error{check_spheres(spheres, "spheres").message()};
+  if (mask4(nonfinite == 0.0f) != 15u || !(smallest[3] >= 0.0f)) return check_spheres(spheres, "spheres");
   std::memset(soa_ready_.data(), 0, soa_ready_.size());
+  return {};
+}
+
+template <bool kCollect>
+bool SphereCollider::sweep_pairs(Sink& sink) {
+  if (broad_phase_ == BroadPhase::kAllowedPairs) {
+    for (uint32_t slot = 0; slot < pair_regions_.size(); ++slot)
+      if (!sweep<kCollect>(slot, false, sink)) return false;
+    return true;
+  }
+  // Each region's box against the 4-region blocks above it that hold a tested partner: the
+  // overlapping partners, in (a, b) order = slot order (a block's partners have consecutive slots).
+  const float* splats = region_splats_.data();
+  const float* boxes = region_boxes_.data();
+  for (const CullTest& t : cull_tests_) {
+    const float* a = splats + 24 * size_t(t.a);
+    const float* b = boxes + 24 * size_t(t.block);
+    const I4 m = (load4(a) <= load4(b + 12)) & (load4(b) <= load4(a + 12)) & (load4(a + 4) <= load4(b + 16)) &
+                 (load4(b + 4) <= load4(a + 16)) & (load4(a + 8) <= load4(b + 20)) & (load4(b + 8) <= load4(a + 20));
+    for (uint32_t hit = mask4(m) & t.mask; hit != 0; hit &= hit - 1) {
+      const uint32_t below = t.mask & ((1u << std::countr_zero(hit)) - 1);
+      if (!sweep<kCollect>(t.first_slot + uint32_t(std::popcount(below)), true, sink)) return false;
+    }
+  }
+  return true;
+}
+
+Status SphereCollider::set_coherence(float skin) {
+  if (!std::isfinite(skin) || skin < 0.0f)
+    return Error{"coherence: skin must be finite and >= 0, got " + std::to_string(skin)};
+  skin_ = skin;
+  list_valid_ = false;
+  const size_t n = regions_.size();
+  // Room for the pairs within reach + 2 skin: the contact bound, up to 32 per sphere (a longer
+  // list is dropped and the query runs from scratch).
+  list_.resize(skin > 0.0f ? std::min<size_t>(contact_bound_, 64 + 32 * n) : 0);
+  list_spheres_.resize(skin > 0.0f ? 4 * n : 0);
+  return {};
+}
+
+bool SphereCollider::list_holds(std::span<const Sphere> spheres, float half_margin) const {
+  if (!list_valid_ || half_margin != list_half_margin_) return false;
+  if (spheres.empty()) return true;
+  // One pass: validity as in gather, and per lane the range of the displacements (x, y, z, r).
+  const float* in = &spheres.data()->center.x;
+  const float* ref = list_spheres_.data();
+  F4 nonfinite = {}, smallest = splat4(FLT_MAX), lo = splat4(INFINITY), hi = splat4(-INFINITY);
+  for (size_t i = 0, n = spheres.size(); i < n; ++i) {
+    const F4 v = load4(in + 4 * i);
+    nonfinite += v - v;
+    smallest = min4(smallest, v);
+    const F4 d = v - load4(ref + 4 * i);
+    lo = min4(lo, d);
+    hi = max4(hi, d);
+  }
+  if (mask4(nonfinite == 0.0f) != 15u || !(smallest[3] >= 0.0f)) return false;  // gather reports it
+  // Shifted by the midpoint of the centre ranges, every centre moved by at most half the range
+  // vector, so a pair's distance changed by at most its length; each reach grew by at most the
+  // largest radius growth. The slack covers this frame's rounding at coordinates up to the
+  // list's extent plus the largest displacement.
+  const F4 w = hi - lo, big = max4(abs4(lo), abs4(hi));
+  const float shift = std::max({big[0], big[1], big[2], big[3]});
+  const float moved = 0.5f * std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) + std::max(hi[3], 0.0f);
+  return moved + kSlack * (list_extent_ + shift) <= 0.999f * skin_;
+}
+
+Status SphereCollider::build_list(std::span<const Sphere> spheres, float half_margin) {
+  list_valid_ = false;
+  list_size_ = 0;
+  // Reach widened by the skin and by a slack over the rounding of the build and of the queries
+  // that keep the list (coordinates up to the extent).
+  F4 big = {};
+  for (const Sphere& s : spheres) big = max4(big, abs4(load4(&s.center.x)));
+  const float extent = std::max({big[0], big[1], big[2]}) + big[3] + max_abs_offset_ + half_margin;
+  const float pad = skin_ + kSlack * (4.0f * extent + skin_);
+  if (Status s = gather(spheres, half_margin + pad); !s) return s;
+  ++builds_;
+  Sink sink{spheres, {}, ContactMode::kAll};
+  if (!sweep_pairs<true>(sink)) return {};  // no room: this query runs from scratch
+  list_valid_ = true;
+  list_half_margin_ = half_margin;
+  list_extent_ = extent;
+  if (!spheres.empty()) std::memcpy(list_spheres_.data(), spheres.data(), spheres.size_bytes());
+  return {};
+}
+
+Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spheres, const ContactQuery& query,
+                                                   std::span<Contact> contacts,
+                                                   std::span<RegionPairContact> summary) {
+  if (Status s = check_query(spheres, regions_.size(), query); !s) return Error{s.message()};
+  if (grid_ != 0 && query.frames.size() < frame_bound_)
+    return Error{"query.frames: " + std::to_string(query.frames.size()) + " given, the direction offsets use " +
+                 std::to_string(frame_bound_)};
+  const float half_margin = 0.5f * query.margin;
+  const bool coherent = skin_ > 0.0f && broad_phase_ != BroadPhase::kAllPairs;
+  if (coherent && !list_holds(spheres, half_margin))
+    if (Status s = build_list(spheres, half_margin); !s) return Error{s.message()};
+  const bool listed = coherent && list_valid_;
+  if (!listed)
+    if (Status s = gather(spheres, half_margin); !s) return Error{s.message()};
   if (grid_ != 0 && ++query_stamp_ == 0) {  // wrapped: forget every stamp
     std::fill(frame_stamp_.begin(), frame_stamp_.end(), 0u);
     query_stamp_ = 1;
   }
 
   Sink sink{spheres, contacts, query.mode, query.frames.data(), half_margin};
-  if (broad_phase_ == BroadPhase::kAllPairs) {
+  if (listed) {
+    // The listed pairs, a superset of this frame's contacts in kAll order, under the sweep's
+    // test on the same floats: the sum of each side's r + o + margin / 2 (commutative, so
+    // bit-equal) and the squared distance (its sign does not matter).
+    const float* offsets = offsets_.data();
+    for (uint32_t k = 0; k < list_size_; ++k) {
+      const ListedPair& p = list_[k];
+      const Sphere& sa = spheres[p.a];
+      const Sphere& sb = spheres[p.b];
+      const float dx = sb.center.x - sa.center.x, dy = sb.center.y - sa.center.y, dz = sb.center.z - sa.center.z;
+      const float sum = ((sa.radius + offsets[p.a]) + half_margin) + ((sb.radius + offsets[p.b]) + half_margin);
+      if (!(dx * dx + dy * dy + dz * dz <= sum * sum && sum >= 0.0f)) continue;
+      if (grid_ != 0 && !touch_directional(p.a, p.b, sink)) continue;
+      if (!record(p.slot, p.a, p.b, sink)) break;
+    }
+  } else if (broad_phase_ == BroadPhase::kAllPairs) {
     // Reference: every pair of every allowed region pair, straight from the spheres.
     const auto stopped = [&sink] { return sink.mode == ContactMode::kAny && sink.found > 0; };
     for (uint32_t slot = 0; slot < pair_regions_.size() && !stopped(); ++slot) {
@@ -512,24 +636,8 @@ Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spher
           record(slot, a, b, sink);  // a kAny stop is seen by stopped()
         }
     }
-  } else if (broad_phase_ == BroadPhase::kAllowedPairs) {
-    for (uint32_t slot = 0; slot < pair_regions_.size(); ++slot)
-      if (!sweep(slot, false, sink)) break;
   } else {
-    // Each region's box against the 4-region blocks above it that hold a tested partner: the
-    // overlapping partners, in (a, b) order = slot order (a block's partners have consecutive slots).
-    for (const CullTest& t : cull_tests_) {
-      const float* a = splats + 24 * size_t(t.a);
-      const float* b = boxes + 24 * size_t(t.block);
-      const I4 m = (load4(a) <= load4(b + 12)) & (load4(b) <= load4(a + 12)) & (load4(a + 4) <= load4(b + 16)) &
-                   (load4(b + 4) <= load4(a + 16)) & (load4(a + 8) <= load4(b + 20)) & (load4(b + 8) <= load4(a + 20));
-      uint32_t hit = mask4(m) & t.mask;
-      for (; hit != 0; hit &= hit - 1) {
-        const uint32_t below = t.mask & ((1u << std::countr_zero(hit)) - 1);
-        if (!sweep(t.first_slot + uint32_t(std::popcount(below)), true, sink)) break;
-      }
-      if (hit != 0) break;  // a kAny query has its contact
-    }
+    sweep_pairs<false>(sink);
   }
 
   // touched_ is in slot order = (region_a, region_b) order.

@@ -22,8 +22,10 @@ TEST(SphereColliderAllocations, TheCounterSeesAllocations) {
 TEST(SphereColliderAllocations, SteadyStateQueriesAllocateNothing) {
   test::SphereLayout l = test::body_layout(300, 1);
   const CollisionFilter filter = CollisionFilter::create(test::kHumanoidParents).value();
-  for (BroadPhase bp : {BroadPhase::kRegionBoxes, BroadPhase::kAllowedPairs, BroadPhase::kAllPairs}) {
+  for (BroadPhase bp : {BroadPhase::kRegionBoxes, BroadPhase::kAllowedPairs, BroadPhase::kAllPairs})
+  for (float skin : {0.0f, 0.02f}) {  // coherence: lists kept and built again (steps of 0.01 y)
     SphereCollider c = SphereCollider::create(l.regions, l.joints, filter, bp).value();
+    ASSERT_TRUE(c.set_coherence(skin).ok());
     std::vector<Contact> contacts(c.contact_bound()), few(3);
     std::vector<RegionPairContact> summary(c.region_pair_bound());
     const std::vector<Sphere> ws = {{{0.3f, 1.4f, 0.0f}, 0.2f}};

@@ -808,5 +808,174 @@ TEST(SphereCollider, RejectsBadDirectionOffsets) {
   EXPECT_TRUE(c.collide_self(l.spheres, {.frames = three_frames}, contacts, summary).ok());
 }
 
+// Temporal coherence (set_coherence): the same results as queries from scratch, bit for bit.
+
+// Everything a self query writes (or its error).
+struct Written {
+  std::string error;
+  ContactCounts counts;
+  std::vector<Contact> contacts;
+  std::vector<RegionPairContact> summary;
+};
+
+Written query_all(SphereCollider& c, std::span<const Sphere> spheres, const ContactQuery& q, size_t contact_room,
+                  size_t summary_room) {
+  Written w;
+  w.contacts.resize(contact_room);
+  w.summary.resize(summary_room);
+  auto counts = c.collide_self(spheres, q, w.contacts, w.summary);
+  if (!counts) {
+    w.error = counts.error().message;
+    return w;
+  }
+  w.counts = counts.value();
+  w.contacts.resize(w.counts.contacts);
+  w.summary.resize(w.counts.region_pairs);
+  return w;
+}
+
+void expect_same(const Written& x, const Written& y, const std::string& what) {
+  ASSERT_EQ(x.error, y.error) << what;
+  EXPECT_EQ(x.counts.contacts, y.counts.contacts) << what;
+  EXPECT_EQ(x.counts.contacts_found, y.counts.contacts_found) << what;
+  EXPECT_EQ(x.counts.region_pairs, y.counts.region_pairs) << what;
+  EXPECT_EQ(x.counts.region_pairs_found, y.counts.region_pairs_found) << what;
+  ASSERT_EQ(x.contacts.size(), y.contacts.size()) << what;
+  for (size_t i = 0; i < x.contacts.size(); ++i) ASSERT_TRUE(same_bits(x.contacts[i], y.contacts[i])) << what << " #" << i;
+  ASSERT_EQ(x.summary.size(), y.summary.size()) << what;
+  static_assert(sizeof(RegionPairContact) == 6 * 4);  // no padding: memcmp compares the fields
+  for (size_t i = 0; i < x.summary.size(); ++i)
+    ASSERT_EQ(std::memcmp(&x.summary[i], &y.summary[i], sizeof(RegionPairContact)), 0) << what << " #" << i;
+}
+
+// Random motion of a body layout: small steps (the list holds), steps near and past the skin,
+// shared translations of any size, radius changes, teleports far away, cuts, and now and then a
+// frame with a non-finite value or a negative radius; scalar and direction offsets, margins
+// that change, every mode and short spans. A coherent collider and one from scratch (and the
+// all-pairs reference) answer every frame alike, and the list is both kept and rebuilt.
+TEST(SphereCollider, CoherentQueriesEqualQueriesFromScratchOnRandomMotion) {
+  const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+  for (uint64_t seed = 1; seed <= 6; ++seed) {
+    Random rng(seed);
+    const auto u = [&rng](float lo, float hi) { return lo + (hi - lo) * float(rng.uniform()); };
+    SphereLayout l = body_layout(seed <= 3 ? 100 : 250, 70 + seed);
+    for (uint32_t i = 0; i < l.spheres.size(); ++i) {
+      l.joints[i] = i % 28;
+      l.spheres[i].center.x *= 0.3f;  // arms against the torso, thighs together: contacts
+    }
+    const float skin = 0.005f * float(seed);  // up to 0.03: about a sphere's radius
+    const bool directional = seed % 2 == 0;
+    const uint32_t grid = 6, bins = grid * grid;
+    std::vector<float> offsets, table;
+    for (size_t i = 0; i < l.spheres.size(); ++i) offsets.push_back(u(-0.3f, 0.2f) * l.spheres[i].radius);
+    for (size_t i = 0; i < l.spheres.size() * bins; ++i) table.push_back(u(-0.3f, 0.2f) * 0.06f);
+    std::vector<SphereCollider> colliders;  // scratch (boxes), all pairs, coherent boxes, coherent allowed
+    for (auto [bp, s] : {std::pair{BroadPhase::kRegionBoxes, 0.0f}, std::pair{BroadPhase::kAllPairs, skin},
+                         std::pair{BroadPhase::kRegionBoxes, skin}, std::pair{BroadPhase::kAllowedPairs, skin}}) {
+      colliders.push_back(make_collider(l, bp));
+      SphereCollider& c = colliders.back();
+      ASSERT_TRUE(directional ? c.set_direction_offsets(table, grid, l.joints).ok() : c.set_offsets(offsets).ok());
+      ASSERT_TRUE(c.set_coherence(s).ok());
+    }
+    std::vector<glm::mat4> frames(28);
+    const std::vector<Sphere> rest = l.spheres;
+    std::vector<Sphere> spheres = rest;
+    uint32_t teleports = 0, errors = 0, contacts = 0;
+    const uint32_t steps = 120;
+    for (uint32_t step = 0; step < steps; ++step) {
+      const uint32_t kind = rng.below(20);
+      const glm::vec3 shift = kind >= 8 && kind < 12
+                                  ? glm::vec3(u(-1, 1), u(-1, 1), u(-1, 1)) * (kind < 10 ? 0.05f : 3.0f)
+                                  : glm::vec3(0.0f);
+      const float jitter = kind < 14 ? 0.02f * skin : kind < 15 ? 0.4f * skin : kind < 17 ? 3.0f * skin : 0.0f;
+      if (kind == 12 || kind == 13) {  // two regions' radii grow by up to 2 skins together
+        const uint32_t a = rng.below(kHumanoidRegions), b = rng.below(kHumanoidRegions);
+        const float grow = u(0.5f, 1.0f) * skin;
+        for (size_t i = 0; i < spheres.size(); ++i)
+          if (l.regions[i] == a || l.regions[i] == b) spheres[i].radius += grow;
+      }
+      if (kind < 8) {  // a region straight towards another by up to the 2 skins the list allows
+        const uint32_t a = rng.below(kHumanoidRegions), b = rng.below(kHumanoidRegions);
+        glm::vec3 ca(0.0f), cb(0.0f);
+        for (size_t i = 0; i < spheres.size(); ++i) {
+          if (l.regions[i] == a) ca += spheres[i].center;
+          else if (l.regions[i] == b) cb += spheres[i].center;
+        }
+        const glm::vec3 to = cb - ca;
+        const glm::vec3 step_a = glm::length(to) > 0.0f ? glm::normalize(to) * u(0.5f, 1.9f) * skin : glm::vec3(0.0f);
+        for (size_t i = 0; i < spheres.size(); ++i)
+          if (l.regions[i] == a) spheres[i].center += step_a;
+      }
+      for (Sphere& s : spheres) {
+        s.center += shift + glm::vec3(u(-1, 1), u(-1, 1), u(-1, 1)) * jitter;
+        s.radius = std::max(0.0f, s.radius + u(-0.2f, 0.1f) * jitter);
+      }
+      if (kind == 17) {  // teleport: the rest layout somewhere else
+        const glm::vec3 to(u(-200, 200), u(-200, 200), u(-200, 200));
+        for (size_t i = 0; i < spheres.size(); ++i) spheres[i] = {rest[i].center + to, rest[i].radius};
+        ++teleports;
+      }
+      if (kind == 18) {  // a cut
+        for (size_t k = 2; k < colliders.size(); ++k) colliders[k].forget_coherence();
+        for (size_t i = 0; i < spheres.size(); ++i) spheres[i] = rest[i];
+      }
+      std::vector<Sphere> frame = spheres;
+      if (kind == 19) {  // one bad value this frame: a NaN, an infinity, a radius below zero
+        const uint32_t i = rng.below(uint32_t(frame.size())), lane = rng.below(4);
+        const float bad[] = {nan, inf, -inf, lane == 3 ? -1e-30f : nan};
+        (lane < 3 ? frame[i].center[int(lane)] : frame[i].radius) = bad[rng.below(4)];
+        ++errors;
+      }
+      for (glm::mat4& m : frames)
+        m = glm::rotate(glm::mat4(1.0f), u(0.0f, 6.3f), glm::normalize(glm::vec3(u(-1, 1), u(-1, 1), 1.0f)));
+      const float margin = step % 40 < 20 ? 0.0f : 0.01f;
+      for (ContactMode mode : {ContactMode::kAll, ContactMode::kDeepestPerRegionPair, ContactMode::kAny}) {
+        for (size_t room : {size_t(colliders[0].contact_bound()), size_t(3)}) {
+          const ContactQuery q{.mode = mode, .margin = margin, .frames = frames};
+          const size_t summary_room = room == 3 ? 2 : colliders[0].region_pair_bound();
+          const Written expected = query_all(colliders[0], frame, q, room, summary_room);
+          if (mode == ContactMode::kAll && room > 3) contacts += expected.counts.contacts_found;
+          for (size_t k = seed <= 3 ? 1 : 2; k < colliders.size(); ++k) {  // all pairs: the small sets
+            const std::string what = "seed " + std::to_string(seed) + " step " + std::to_string(step) + " kind " +
+                                     std::to_string(kind) + " mode " + std::to_string(int(mode)) + " room " +
+                                     std::to_string(room) + " collider " + std::to_string(k);
+            expect_same(query_all(colliders[k], frame, q, room, summary_room), expected, what);
+            if (kind == 19) {
+              EXPECT_NE(expected.error.find("spheres["), std::string::npos) << what;
+            }
+          }
+        }
+      }
+    }
+    EXPECT_GT(contacts, 100u) << "seed " << seed;  // the layouts touch
+    EXPECT_GT(errors, 0u);
+    for (size_t k = 2; k < colliders.size(); ++k) {
+      const uint64_t builds = colliders[k].coherence_builds();
+      EXPECT_GT(builds, teleports) << "seed " << seed;  // teleports and large steps rebuild
+      EXPECT_LT(builds, steps * 3 / 4) << "seed " << seed;  // small steps keep the list
+    }
+    EXPECT_EQ(colliders[1].coherence_builds(), 0u);  // the all-pairs reference ignores coherence
+  }
+}
+
+// Spheres that all overlap need more room than the list keeps: the query runs from scratch,
+// with the same results; a skin is checked.
+TEST(SphereCollider, CoherenceFallsBackWhenTheListHasNoRoom) {
+  SphereLayout l = random_layout(200, Spread::kCoincident, 9);
+  SphereCollider scratch = make_collider(l), coherent = make_collider(l);
+  ASSERT_TRUE(coherent.set_coherence(0.01f).ok());
+  ASSERT_GT(coherent.contact_bound(), 64u + 32u * 200u);  // more candidate pairs than room
+  for (int frame = 0; frame < 3; ++frame) {
+    for (Sphere& s : l.spheres) s.center.x += 0.001f;
+    expect_same(query_all(coherent, l.spheres, {}, coherent.contact_bound(), coherent.region_pair_bound()),
+                query_all(scratch, l.spheres, {}, scratch.contact_bound(), scratch.region_pair_bound()),
+                "frame " + std::to_string(frame));
+  }
+  EXPECT_EQ(coherent.coherence_builds(), 3u);  // tried every frame, never kept
+  for (float bad : {-0.1f, std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN()})
+    EXPECT_FALSE(coherent.set_coherence(bad).ok()) << bad;
+  EXPECT_FLOAT_EQ(coherent.coherence(), 0.01f);
+}
+
 }  // namespace
 }  // namespace spherig

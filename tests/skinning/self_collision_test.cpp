@@ -317,6 +317,51 @@ TEST(SelfCollision, DirectionOffsetsMeetTheAccuracyGoalsOnEveryClip) {
   EXPECT_GE(items.recall(), 0.95) << "tp " << items.tp << " fp " << items.fp << " fn " << items.fn;
 }
 
+// Coherence (SelfCollisionOptions::coherence): on every clip of the default character played
+// in order, with and without a cut between clips, the same contacts, summaries and items bit
+// for bit as queries from scratch, while the candidate list is kept on some frames.
+TEST(SelfCollision, CoherentSphereQueriesEqualQueriesFromScratchOnEveryClip) {
+  const Fitted& f = humanoid();
+  SelfCollision scratch = make_collision(f);
+  const Rest rest = rest_pose(f, scratch.diagonal());
+  ASSERT_TRUE(scratch.calibrate(rest.spheres, SurfaceOffset::kDirection, rest.frames, rest.slots).ok());
+  CharacterRefit refit = make_refit(f, scratch.diagonal());
+  for (float skin : {0.002f, 0.01f}) {
+    SelfCollisionOptions options;
+    options.coherence = skin;
+    SelfCollision coherent = make_collision(f, options);
+    ASSERT_TRUE(coherent.calibrate(rest.spheres, SurfaceOffset::kDirection, rest.frames, rest.slots).ok());
+    uint32_t frames = 0, contacts = 0;
+    for (const Clip& clip : f.character.clips) {
+      refit.reset();
+      if (clip.name != "clap") coherent.forget_coherence();  // clap follows walk without a cut
+      for (float t : frame_times(clip)) {
+        ASSERT_TRUE(refit.update(&clip, t).ok());
+        ++frames;
+        for (ContactMode mode : {ContactMode::kDeepestPerRegionPair, ContactMode::kAll}) {
+          ASSERT_TRUE(scratch.query_spheres(refit.spheres(), mode, refit.pose().skinning).ok());
+          ASSERT_TRUE(coherent.query_spheres(refit.spheres(), mode, refit.pose().skinning).ok());
+          ASSERT_EQ(scratch.contacts().size(), coherent.contacts().size()) << clip.name << " t " << t;
+          EXPECT_EQ(0, std::memcmp(scratch.contacts().data(), coherent.contacts().data(), scratch.contacts().size_bytes()));
+          ASSERT_EQ(scratch.summary().size(), coherent.summary().size()) << clip.name << " t " << t;
+          EXPECT_EQ(0, std::memcmp(scratch.summary().data(), coherent.summary().data(), scratch.summary().size_bytes()));
+          EXPECT_TRUE(std::equal(scratch.sphere_contact().begin(), scratch.sphere_contact().end(),
+                                 coherent.sphere_contact().begin()));
+          contacts += uint32_t(scratch.contacts().size());
+        }
+      }
+    }
+    EXPECT_GT(contacts, 200u);
+    EXPECT_LT(coherent.coherence_builds(), frames) << "skin " << skin;  // some frames keep the list
+    EXPECT_GT(coherent.coherence_builds(), f.character.clips.size()) << "skin " << skin;
+  }
+  SelfCollisionOptions bad;
+  bad.coherence = -0.01f;
+  EXPECT_FALSE(SelfCollision::create(f.character, f.fit.regions, f.fit.triangle_region, f.sphere_region,
+                                     f.fit.sphere_joint, bad)
+                   .ok());
+}
+
 TEST(SelfCollision, WalkHasNoHandTorsoContactOnEitherSide) {
   const Fitted& f = humanoid();
   SelfCollision sc = make_collision(f);

@@ -122,6 +122,23 @@ class SphereCollider {
     return borrowed_table_.empty() ? std::span<const float>(table_) : borrowed_table_;
   }
 
+  // Temporal coherence, for frames played in order: with skin s > 0 (model units), a query
+  // keeps a list of the sphere pairs within reach + 2s (a Verlet list: Verlet, Phys. Rev. 159,
+  // 1967), where reach is the contact rule's r_a + r_b + o_a + o_b + margin, and narrow-phases
+  // only those while it holds: while every centre has moved since the list was built by at
+  // most s, up to one translation shared by all, and every radius grew by at most s (together:
+  // half the per-axis range of the centres' displacements, as a vector, plus the largest radius
+  // growth, is <= s). Otherwise, or after forget_coherence(), a change of margin or offsets, or
+  // a list longer than the room kept for it, the query builds the list anew. Same results as
+  // without, bit for bit, and the same validation and errors on every query. kAllPairs (the
+  // reference) ignores it. 0 (the default): every query from scratch. Error: s < 0 or not finite.
+  Status set_coherence(float skin);
+  float coherence() const { return skin_; }
+  // The next query builds the list anew (e.g. after a cut: nothing to gain from testing it).
+  void forget_coherence() { list_valid_ = false; }
+  // Lists built since create (coherence on): a query that keeps the list adds nothing.
+  uint64_t coherence_builds() const { return builds_; }
+
   // Self contacts of this frame's spheres (sphere_count() entries, same order as at create).
   // Contact rule: the offsets above (contact iff depth >= -(margin + o_a + o_b)); with direction
   // offsets query.frames must hold every frame slot.
@@ -160,9 +177,22 @@ class SphereCollider {
   bool touch_directional(uint32_t a, uint32_t b, const Sink& sink);
   // This query's rows of frame f's inverse (to_frame), computed on first use.
   const float* frame_rows(uint32_t f, const Sink& sink);
+  // Validates spheres and gathers them by region into packed_ (reach: r + offset + reach_pad)
+  // and the region boxes; an error names the first bad sphere.
+  Status gather(std::span<const Sphere> spheres, float reach_pad);
+  // Sweeps the region pairs whose boxes overlap (kRegionBoxes) or all of them (kAllowedPairs),
+  // in slot order; false when sweep stopped.
+  template <bool kCollect>
+  bool sweep_pairs(Sink& sink);
   // Tests every sphere of slot's lower region (with kRegionBoxes: those whose box meets the
-  // other region's box) against every sphere of the higher one; false when a kAny query stops.
+  // other region's box) against every sphere of the higher one; false when a kAny query stops
+  // (kCollect: appends the pairs that pass to list_ instead; false when it is full).
+  template <bool kCollect>
   bool sweep(uint32_t slot, bool cull, Sink& sink);
+  // Coherence: true when spheres are valid and within the skin of the list's (set_coherence).
+  bool list_holds(std::span<const Sphere> spheres, float half_margin) const;
+  // Coherence: builds list_ from spheres (validating them); list_valid_ says whether it fit.
+  Status build_list(std::span<const Sphere> spheres, float half_margin);
   // One sphere contact a < b of `slot`: its pair's tally and, unless only the deepest per pair
   // is wanted, the contact itself; false when a kAny query has its contact.
   bool record(uint32_t slot, uint32_t a, uint32_t b, Sink& sink);
@@ -178,6 +208,7 @@ class SphereCollider {
   // Per sphere, 5 bounds of its offset: the largest over each quadrant's bins (direction_bin
   // quadrant), then over all bins; a pair fails against them before any bin is looked up.
   std::vector<float> quadrant_max_;
+  std::vector<float> smallest_offset_;  // per sphere, over all its bins: a pair within it needs no bin
   uint32_t frame_bound_ = 0;           // 1 + the largest frame slot
   std::vector<RegionPair> pair_regions_;  // per slot, in (a, b) order
   std::vector<SlotRange> slot_ranges_;    // per slot
@@ -210,6 +241,20 @@ class SphereCollider {
   // (not reserved) at create, so a copied collider keeps room for every slot.
   std::vector<uint32_t> touched_;
   uint32_t touched_count_ = 0;
+  // Coherence: the candidate pairs (slot, a < b) in kAll order, the first list_size_ of list_
+  // (sized at set_coherence), and the spheres, half margin and extent (the largest |centre|
+  // coordinate + radius + |offset| + half margin, for the rounding slack) they were found with.
+  struct ListedPair {
+    uint32_t slot, a, b;
+  };
+  float skin_ = 0.0f;
+  float max_abs_offset_ = 0.0f;
+  std::vector<ListedPair> list_;
+  uint32_t list_size_ = 0;
+  bool list_valid_ = false;
+  float list_half_margin_ = 0.0f, list_extent_ = 0.0f;
+  std::vector<float> list_spheres_;  // 4 floats per sphere, create's order
+  uint64_t builds_ = 0;
 };
 
 }  // namespace spherig

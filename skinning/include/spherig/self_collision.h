@@ -67,6 +67,9 @@ struct SelfCollisionOptions {
   std::vector<std::string> exclude;    // "a:b" region names, never tested
   float margin = 0.0f;                 // sphere contact margin as a fraction of D (>= 0)
   float threshold = kExactContactThreshold;  // exact τ as a fraction of D (>= 0)
+  // Sphere queries: the skin of the collider's candidate list as a fraction of D (>= 0;
+  // SphereCollider::set_coherence; same contacts), for frames queried in order; 0: off.
+  float coherence = 0.0f;
 };
 
 // Tallies of items (frame, region pair): sphere contact vs exact contact.
@@ -87,7 +90,7 @@ class SelfCollision {
   // regions.regions; triangle_region has one entry per bind-mesh triangle); sphere_region and
   // sphere_joint give each sphere's region and skeleton node (same length, the sphere order of
   // every later query). Errors: size mismatches, a region id out of range, an unknown name or a
-  // bad pair in include/exclude, a negative or non-finite margin/threshold, and those of
+  // bad pair in include/exclude, a negative or non-finite margin/threshold/coherence, and those of
   // CollisionFilter / SphereCollider / ExactContactQuery creation.
   static Result<SelfCollision> create(const Character& character, const RegionMap& regions,
                                       std::span<const uint32_t> triangle_region,
@@ -120,6 +123,10 @@ class SelfCollision {
   // SphereCollider::collide_self.
   Status query_spheres(std::span<const Sphere> spheres, ContactMode mode = ContactMode::kDeepestPerRegionPair,
                        std::span<const glm::mat4> frames = {});
+  // After a cut (a new clip, a jump in time): the next query_spheres starts from scratch.
+  void forget_coherence() { collider_.forget_coherence(); }
+  // Candidate lists built by the sphere queries so far (SphereCollider::coherence_builds).
+  uint64_t coherence_builds() const { return collider_.coherence_builds(); }
   // Full-mesh LBS with `skinning` (one matrix per character slot) and the BVH refit of every
   // region. Errors: a wrong matrix count, a non-finite skinned position.
   Status pose_mesh(std::span<const glm::mat4> skinning);
