@@ -525,7 +525,7 @@ Status SphereCollider::set_coherence(float skin) {
   if (!std::isfinite(skin) || skin < 0.0f)
     return Error{"coherence: skin must be finite and >= 0, got " + std::to_string(skin)};
   skin_ = skin;
-  list_valid_ = false;
+  forget_coherence();
   const size_t n = regions_.size();
   // Room for the pairs within reach + 2 skin: the contact bound, up to 32 per sphere (a longer
   // list is dropped and the query runs from scratch).
@@ -588,10 +588,32 @@ Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spher
     return Error{"query.frames: " + std::to_string(query.frames.size()) + " given, the direction offsets use " +
                  std::to_string(frame_bound_)};
   const float half_margin = 0.5f * query.margin;
-  const bool coherent = skin_ > 0.0f && broad_phase_ != BroadPhase::kAllPairs;
-  if (coherent && !list_holds(spheres, half_margin))
-    if (Status s = build_list(spheres, half_margin); !s) return Error{s.message()};
-  const bool listed = coherent && list_valid_;
+  bool listed = false;
+  if (skin_ > 0.0f && broad_phase_ != BroadPhase::kAllPairs) {
+    if (list_holds(spheres, half_margin)) {
+      ++list_uses_;
+      listed = true;
+    } else {
+      // A list that served no query but its own build costs more than it saves: the next
+      // builds wait 1, 2, 4, then 8 queries (from scratch) until a list serves again.
+      if (list_valid_) {
+        if (list_uses_ == 0) {
+          wait_ = backoff_;
+          backoff_ = std::min(2 * backoff_, kMaxBackoff);
+        } else {
+          backoff_ = 1;
+        }
+      }
+      list_valid_ = false;
+      if (wait_ > 0) {
+        --wait_;
+      } else {
+        if (Status s = build_list(spheres, half_margin); !s) return Error{s.message()};
+        list_uses_ = 0;
+        listed = list_valid_;
+      }
+    }
+  }
   if (!listed)
     if (Status s = gather(spheres, half_margin); !s) return Error{s.message()};
   if (grid_ != 0 && ++query_stamp_ == 0) {  // wrapped: forget every stamp

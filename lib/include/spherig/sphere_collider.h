@@ -129,13 +129,19 @@ class SphereCollider {
   // most s, up to one translation shared by all, and every radius grew by at most s (together:
   // half the per-axis range of the centres' displacements, as a vector, plus the largest radius
   // growth, is <= s). Otherwise, or after forget_coherence(), a change of margin or offsets, or
-  // a list longer than the room kept for it, the query builds the list anew. Same results as
+  // a list longer than the room kept for it, the query builds the list anew (or, while lists
+  // serve no query but the one that built them, waits up to 8 queries from scratch before it
+  // tries again: motion faster than the skin, e.g. a walk's swinging feet). Same results as
   // without, bit for bit, and the same validation and errors on every query. kAllPairs (the
   // reference) ignores it. 0 (the default): every query from scratch. Error: s < 0 or not finite.
   Status set_coherence(float skin);
   float coherence() const { return skin_; }
   // The next query builds the list anew (e.g. after a cut: nothing to gain from testing it).
-  void forget_coherence() { list_valid_ = false; }
+  void forget_coherence() {
+    list_valid_ = false;
+    wait_ = 0;
+    backoff_ = 1;
+  }
   // Lists built since create (coherence on): a query that keeps the list adds nothing.
   uint64_t coherence_builds() const { return builds_; }
 
@@ -255,6 +261,10 @@ class SphereCollider {
   float list_half_margin_ = 0.0f, list_extent_ = 0.0f;
   std::vector<float> list_spheres_;  // 4 floats per sphere, create's order
   uint64_t builds_ = 0;
+  // Backoff: queries the list served since its build; queries left to answer from scratch
+  // before the next build; the next wait.
+  static constexpr uint32_t kMaxBackoff = 8;
+  uint32_t list_uses_ = 0, wait_ = 0, backoff_ = 1;
 };
 
 }  // namespace spherig
