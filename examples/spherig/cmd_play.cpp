@@ -227,13 +227,14 @@ int run_play(const PlayCommand& cmd) {
   // Spheres and binding: loaded from spherig fit's files, or fitted now.
   std::optional<BindOptions> rebind;
   if (!cmd.bind_points.empty()) {
-    if (cmd.bind_points.size() < 2) return fail("--bind-points: expected LEVEL,GAP[,SNAP[,WELZL]] (0,0 = every contact)");
+    if (cmd.bind_points.size() < 2) return fail("--bind-points: expected LEVEL,GAP[,SNAP[,WELZL[,FRAME]]] (0,0 = every contact)");
     BindOptions& o = rebind.emplace();
     o.level_points = cmd.bind_points[0];
     o.gap_points = cmd.bind_points[1];
     const bool every = o.level_points == 0 && o.gap_points == 0;
     o.snap_to_vertices = cmd.bind_points.size() > 2 ? cmd.bind_points[2] != 0 : !every;
     o.min_ball_per_frame = cmd.bind_points.size() > 3 ? cmd.bind_points[3] != 0 : every;
+    o.point_frame = cmd.bind_points.size() > 4 && cmd.bind_points[4] != 0;
   }
   auto made_spheres = character_spheres(character, cmd.spheres, cmd.fit, rebind);
   if (!made_spheres) return fail(made_spheres.error().message);
@@ -405,10 +406,11 @@ void add_play_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--smoothness", c->smoothness, "Ceres smoothness weight to the previous frame")->capture_default_str();
   cmd->add_option("--ceres-anchor", c->anchor, "Ceres weight pulling the centre to the closed form (default: RefineOptions)");
   cmd->add_option("--bind-points", c->bind_points,
-                  "LEVEL,GAP[,SNAP[,WELZL]]: defining points bound per level / gap sphere (0 = all), snapped to "
-                  "vertices (1/0), M2 by Welzl per frame (1/0); 0,0 = the every-contact binding; rebinds the file's spheres")
+                  "LEVEL,GAP[,SNAP[,WELZL[,FRAME]]]: defining points bound per level / gap sphere (0 = all), snapped to "
+                  "vertices (1/0), M2 by Welzl per frame (1/0), level offsets turning with the first three points "
+                  "instead of the first triangle (1/0); 0,0 = the every-contact binding; rebinds the file's spheres")
       ->delimiter(',')
-      ->expected(2, 4);
+      ->expected(2, 5);
   cmd->add_option("--volume-every", c->volume_every, "outside volume on every k-th frame (0 = never)")
       ->capture_default_str();
   cmd->add_option("--blame", c->blame, "list the N spheres with the largest own overhang on each clip's worst-Hausdorff frame")

@@ -19,10 +19,11 @@ bool rule_centre(const SphereBinding& binding, uint32_t k, std::span<const glm::
                  std::span<const glm::vec3> points, std::span<uint32_t> scratch, RefitSupport& support,
                  glm::dvec3& centre);
 
-// The frame sphere k's centre offset turns with: the triangle under its first point (edge,
-// in-plane normal to it, face normal), from the skinned bound vertices; identity when that
-// triangle has collapsed.
-glm::dmat3 offset_frame(const SphereBinding& binding, uint32_t k, std::span<const glm::vec3> skinned);
+// The frame sphere k's centre offset turns with (its OffsetFrame: the triangle under its first
+// point, from the skinned bound vertices, or its first three `points`): edge, in-plane normal
+// to it, face normal; identity when those three positions have collapsed.
+glm::dmat3 offset_frame(const SphereBinding& binding, uint32_t k, std::span<const glm::vec3> skinned,
+                        std::span<const glm::vec3> points);
 
 // The float centre float(rule + frame · centre_offsets[k]) (a real float round trip).
 glm::vec3 offset_centre(const SphereBinding& binding, uint32_t k, const glm::dvec3& rule, const glm::dmat3& frame);

@@ -70,7 +70,10 @@ void affine_weights(std::span<const glm::vec3> points, const dvec3& target, std:
 constexpr uint8_t kMagic[4] = {'S', 'P', 'H', 'B'};
 constexpr size_t kHeaderBytes = 4 + 4 * 5;  // magic, version, vertices, points, spheres, max_points
 constexpr size_t kPointBytes = 12 + 12 + 4 + 4;
-constexpr size_t kSphereBytes = 4 + 1 + 12 + 12 + 4 + 4 + 16;  // offset, rule, offset, residual, depth, margin, rest
+constexpr size_t kSphereBytes = 4 + 1 + 1 + 12 + 12 + 4 + 4 + 16;  // offset, rule, frame, offset, residual, depth, margin, rest
+// A points frame needs its three rest points this far from collinear (sin² of their angle):
+// nearer, the frame's normal would swing with rounding-level motion.
+constexpr double kMinFrameSin2 = 1e-4;
 
 // One bound point before slots are assigned: its three vertex ids and weights.
 struct BoundPoint {
@@ -203,6 +206,7 @@ Result<SphereBinding> bind_spheres(const TriangleMesh& bind_mesh, const SphereSe
   }
   b.point_centre_weights.assign(b.point_count(), 0.0f);
   b.point_slack.assign(b.point_count(), 0.0f);
+  b.frames.assign(spheres, OffsetFrame::kTriangle);
   b.centre_offsets.assign(spheres, glm::vec3(0.0f));
   b.centre_residuals.assign(spheres, glm::vec3(0.0f));
   b.margins.assign(spheres, 0.0f);
@@ -230,7 +234,12 @@ Result<SphereBinding> bind_spheres(const TriangleMesh& bind_mesh, const SphereSe
     if (!detail::rule_centre(b, k, skinned, points, buffers.scratch, support, rule))
       return Error{"bind: " + sphere_name(k) + ": non-finite points"};
     // The offset lives in the frame of the first point's triangle, so it turns with the body.
-    const glm::dmat3 frame = detail::offset_frame(b, k, skinned);
+    if (options.point_frame && b.rules[k] != CentreRule::kTangent && count >= 3) {
+      const dvec3 e = dvec3(points[1]) - dvec3(points[0]), f = dvec3(points[2]) - dvec3(points[0]);
+      const dvec3 n = glm::cross(e, f);
+      if (glm::dot(n, n) > kMinFrameSin2 * glm::dot(e, e) * glm::dot(f, f)) b.frames[k] = OffsetFrame::kPoints;
+    }
+    const glm::dmat3 frame = detail::offset_frame(b, k, skinned, points);
     const dvec3 offset = glm::transpose(frame) * (dvec3(rest.center) - rule);
     b.centre_offsets[k] = glm::vec3(offset);
     // Make the rounded centre the rest centre: the offset turns with the frame, so its ulps move
@@ -275,7 +284,7 @@ Status validate_binding(const SphereBinding& b) {
   const size_t spheres = b.rules.size(), points = b.point_slots.size(), vertices = b.vertices.size();
   if (b.point_weights.size() != points || b.point_centre_weights.size() != points || b.point_slack.size() != points)
     return Error{"binding: per-point arrays differ in size"};
-  if (b.sphere_offsets.size() != spheres + 1 || b.centre_offsets.size() != spheres ||
+  if (b.sphere_offsets.size() != spheres + 1 || b.frames.size() != spheres || b.centre_offsets.size() != spheres ||
       b.centre_residuals.size() != spheres || b.depths.size() != spheres ||
       b.margins.size() != spheres || b.rest.size() != spheres)
     return Error{"binding: per-sphere arrays differ in size"};
@@ -290,6 +299,10 @@ Status validate_binding(const SphereBinding& b) {
     most = std::max(most, b.sphere_offsets[k + 1] - b.sphere_offsets[k]);
     if (uint8_t(b.rules[k]) > uint8_t(CentreRule::kTangent))
       return Error{"binding: " + sphere_name(k) + ": unknown centre rule " + std::to_string(int(b.rules[k]))};
+    if (uint8_t(b.frames[k]) > uint8_t(OffsetFrame::kPoints))
+      return Error{"binding: " + sphere_name(k) + ": unknown offset frame " + std::to_string(int(b.frames[k]))};
+    if (b.frames[k] == OffsetFrame::kPoints && b.sphere_offsets[k + 1] - b.sphere_offsets[k] < 3)
+      return Error{"binding: " + sphere_name(k) + ": a points frame needs 3 points"};
     if (!finite(b.centre_offsets[k]) || !finite(b.centre_residuals[k]) || !std::isfinite(b.depths[k]) || !(b.margins[k] >= 0.0f) ||
         !std::isfinite(b.margins[k]) || !finite(b.rest[k].center) || !(b.rest[k].radius >= 0.0f) ||
         !std::isfinite(b.rest[k].radius))
@@ -324,6 +337,7 @@ std::vector<uint8_t> serialize_binding(const SphereBinding& b) {
   for (float v : b.point_slack) w.f32(v);
   for (uint32_t v : b.sphere_offsets) w.u32(v);
   for (CentreRule r : b.rules) w.u8(uint8_t(r));
+  for (OffsetFrame f : b.frames) w.u8(uint8_t(f));
   for (const glm::vec3& v : b.centre_offsets) w.vec3(v);
   for (const glm::vec3& v : b.centre_residuals) w.vec3(v);
   for (float v : b.depths) w.f32(v);
@@ -368,6 +382,8 @@ Result<SphereBinding> deserialize_binding(std::span<const uint8_t> bytes) {
   for (auto& v : b.sphere_offsets) v = r.u32();
   b.rules.resize(spheres);
   for (auto& v : b.rules) v = CentreRule(r.u8());
+  b.frames.resize(spheres);
+  for (auto& v : b.frames) v = OffsetFrame(r.u8());
   b.centre_offsets.resize(spheres);
   for (auto& v : b.centre_offsets) v = r.vec3();
   b.centre_residuals.resize(spheres);

@@ -91,9 +91,12 @@ bool rule_centre(const SphereBinding& binding, uint32_t k, std::span<const glm::
   return false;
 }
 
-glm::dmat3 offset_frame(const SphereBinding& binding, uint32_t k, std::span<const glm::vec3> skinned) {
+glm::dmat3 offset_frame(const SphereBinding& binding, uint32_t k, std::span<const glm::vec3> skinned,
+                        std::span<const glm::vec3> points) {
   const glm::uvec3 t = binding.point_slots[binding.first_point(k)];
-  const dvec3 a(skinned[t.x]), e = dvec3(skinned[t.y]) - a, f = dvec3(skinned[t.z]) - a;
+  const bool spread = binding.frames[k] == OffsetFrame::kPoints;
+  const dvec3 a(spread ? points[0] : skinned[t.x]);
+  const dvec3 e = dvec3(spread ? points[1] : skinned[t.y]) - a, f = dvec3(spread ? points[2] : skinned[t.z]) - a;
   const dvec3 n = glm::cross(e, f);
   // normalize(v) is v * (1 / sqrt(dot(v, v))) in GLM and sqrt(q) > 0 iff q > 0: one square root
   // per vector instead of two, the same bits.
@@ -176,7 +179,7 @@ void evaluate_points(const SphereBinding& binding, std::span<const glm::vec3> sk
     if (!detail::rule_centre(binding, k, skinned, points, state.scratch, state.support[k], rule))
       return Error{"refit: spheres[" + std::to_string(k) + "]: non-finite points"};
     Sphere s;
-    s.center = detail::offset_centre(binding, k, rule, detail::offset_frame(binding, k, skinned));
+    s.center = detail::offset_centre(binding, k, rule, detail::offset_frame(binding, k, skinned, points));
     s.radius = detail::offset_radius(binding, k, detail::farthest(binding, k, s.center, points));
     if (!std::isfinite(s.radius) || !std::isfinite(s.center.x) || !std::isfinite(s.center.y) ||
         !std::isfinite(s.center.z))

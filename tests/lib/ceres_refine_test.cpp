@@ -86,6 +86,7 @@ TEST(CeresRefine, SmoothnessPullsTowardsThePreviousSphere) {
   b.point_slack = {0};
   b.sphere_offsets = {0, 1};
   b.rules = {CentreRule::kMean};
+  b.frames = {OffsetFrame::kTriangle};
   b.centre_offsets = {glm::vec3(0)};
   b.centre_residuals = {glm::vec3(0)};
   b.depths = {0};

@@ -17,7 +17,8 @@ namespace spherig {
 // Parameters print as their fields, not as bytes.
 void PrintTo(const BindOptions& o, std::ostream* os) {
   *os << "{level_points " << o.level_points << ", gap_points " << o.gap_points << ", snap_to_vertices "
-      << o.snap_to_vertices << ", min_ball_per_frame " << o.min_ball_per_frame << "}";
+      << o.snap_to_vertices << ", min_ball_per_frame " << o.min_ball_per_frame << ", point_frame " << o.point_frame
+      << "}";
 }
 
 namespace {
@@ -54,12 +55,13 @@ std::string binding_name(const ::testing::TestParamInfo<BindOptions>& info) {
   const auto count = [](uint32_t n) { return n == 0 ? std::string("All") : std::to_string(n); };
   const BindOptions& o = info.param;
   return "Level" + count(o.level_points) + "Gap" + count(o.gap_points) + (o.snap_to_vertices ? "Snap" : "Triangle") +
-         (o.min_ball_per_frame ? "Welzl" : "Affine");
+         (o.min_ball_per_frame ? "Welzl" : "Affine") + (o.point_frame ? "PointFrame" : "");
 }
 
 INSTANTIATE_TEST_SUITE_P(EveryContactAndReduced, SphereBindingOptions,
                          ::testing::Values(kEveryContact, BindOptions{}, BindOptions{3, 1, true, false},
-                                           BindOptions{4, 3, false, true}),
+                                           BindOptions{4, 3, false, true}, BindOptions{4, 2, true, false, true},
+                                           BindOptions{0, 0, false, true, true}),
                          binding_name);
 
 TEST(SphereBinding, ReducedBindingKeepsFewSpreadPointsSnappedToCorners) {
@@ -156,6 +158,65 @@ TEST(SphereBinding, AffineCentreWeightsAreConvex) {
   }
 }
 
+// The centre of sphere k by the formula of sphere_binding.h with F built from three positions by
+// Gram-Schmidt (an independent reference for the points frame).
+glm::dvec3 reference_centre(const SphereBinding& b, uint32_t k, std::span<const glm::vec3> points) {
+  const uint32_t first = b.first_point(k), n = b.point_count(k);
+  glm::dvec3 rule(0.0);
+  for (uint32_t i = 0; i < n; ++i)
+    rule += (b.rules[k] == CentreRule::kMean ? 1.0 / n : double(b.point_centre_weights[first + i])) *
+            glm::dvec3(points[first + i]);
+  const glm::dvec3 a(points[first]), e = glm::dvec3(points[first + 1]) - a, f = glm::dvec3(points[first + 2]) - a;
+  const glm::dvec3 x = glm::normalize(e);
+  const glm::dvec3 y = glm::normalize(f - glm::dot(f, x) * x);
+  const glm::dvec3 z = glm::cross(x, y);
+  const glm::dvec3 o(b.centre_offsets[k]);
+  return rule + o.x * x + o.y * y + o.z * z + glm::dvec3(b.centre_residuals[k]);
+}
+
+TEST(SphereBinding, PointFrameTurnsTheOffsetWithTheFirstThreePoints) {
+  const auto ch = test::bound_character(40, 20, 11, {0, 2, 3});
+  const BindOptions options{4, 2, true, false, true};
+  const auto b = bind_spheres(ch.mesh, ch.set, options).value();
+  uint32_t spread = 0;
+  for (uint32_t k = 0; k < b.sphere_count(); ++k) {
+    // Gap spheres keep their triangle (the tangent rule's normal); the others have 4 points.
+    EXPECT_EQ(b.frames[k], b.rules[k] == CentreRule::kTangent ? OffsetFrame::kTriangle : OffsetFrame::kPoints) << k;
+    spread += b.frames[k] == OffsetFrame::kPoints;
+  }
+  EXPECT_GT(spread, 20u);
+  EXPECT_EQ(bind_spheres(ch.mesh, ch.set).value().frames, std::vector<OffsetFrame>(b.sphere_count(), OffsetFrame::kTriangle));
+  Random rng(7);
+  const auto full = test::deform(ch, 0.4f, 1.2f, 0.003f, test::rigid({1, 2, 3}, 0.7f, {0.2f, -0.1f, 0.3f}), rng);
+  RefitBuffers buffers(b);
+  std::vector<Sphere> out(b.sphere_count());
+  ASSERT_TRUE(refit_spheres(b, test::gather(b, full), buffers.state(), out).ok());
+  for (uint32_t k = 0; k < b.sphere_count(); ++k) {
+    if (b.frames[k] != OffsetFrame::kPoints) continue;
+    const glm::dvec3 want = reference_centre(b, k, buffers.points);
+    EXPECT_LE(glm::distance(glm::dvec3(out[k].center), want), 1e-5 * (1.0 + glm::length(want))) << k;
+  }
+}
+
+TEST(SphereBinding, PointFrameNeedsThreePointsNotInALine) {
+  auto ch = test::bound_character(4, 12, 3, {0});
+  // Sphere 1's contacts all at one spot: its snapped points coincide, no frame can be spread.
+  const FittedSphere& one = ch.set.spheres[1];
+  for (uint32_t i = one.first_contact; i < one.first_contact + one.contact_count; ++i)
+    ch.set.contacts[i] = ch.set.contacts[one.first_contact];
+  const BindOptions options{4, 2, true, false, true};
+  auto b = bind_spheres(ch.mesh, ch.set, options).value();
+  EXPECT_EQ(b.frames[0], OffsetFrame::kPoints);
+  EXPECT_EQ(b.frames[1], OffsetFrame::kTriangle);
+  EXPECT_TRUE(validate_binding(b).ok());
+  b.sphere_offsets[1] = b.sphere_offsets[0] + 2;  // sphere 0 left with two points
+  b.max_points = 0;
+  for (uint32_t k = 0; k < b.sphere_count(); ++k) b.max_points = std::max(b.max_points, b.point_count(k));
+  const Status s = validate_binding(b);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("spheres[0]: a points frame needs 3 points"), std::string::npos) << s.message();
+}
+
 TEST(SphereBinding, VerticesAreTheSortedUnionOfTheContactTriangles) {
   const auto ch = test::bound_character(6, 10, 2);
   const auto b = bind_spheres(ch.mesh, ch.set, kEveryContact).value();
@@ -191,7 +252,8 @@ TEST(SphereBinding, RejectsBadSetsNamingTheSphere) {
 
 TEST(SphereBinding, BlobRoundTripIsBitExact) {
   const auto ch = test::bound_character(12, 15, 8);
-  const auto b = bind_spheres(ch.mesh, ch.set, kEveryContact).value();
+  auto b = bind_spheres(ch.mesh, ch.set, kEveryContact).value();
+  b.frames[5] = OffsetFrame::kPoints;  // both frame kinds in one blob
   const auto bytes = serialize_binding(b);
   auto back = deserialize_binding(bytes);
   ASSERT_TRUE(back.ok()) << back.error().message;
@@ -200,6 +262,7 @@ TEST(SphereBinding, BlobRoundTripIsBitExact) {
   EXPECT_EQ(c.vertices, b.vertices);
   EXPECT_EQ(c.sphere_offsets, b.sphere_offsets);
   EXPECT_EQ(c.rules, b.rules);
+  EXPECT_EQ(c.frames, b.frames);
   EXPECT_EQ(c.max_points, b.max_points);
   // Bitwise equal floats give bitwise equal refits.
   const auto x = refit_at_bind(b, ch.mesh), y = refit_at_bind(c, ch.mesh);
@@ -226,6 +289,11 @@ TEST(SphereBinding, BlobRejectsEveryTruncationAndCorruption) {
   r = deserialize_binding(version);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("version " + std::to_string(kBindingFormatVersion + 1)), std::string::npos)
+      << r.error().message;
+  version[4] = 3;  // the format before the frame kinds
+  r = deserialize_binding(version);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("format version 3, this build reads 4 (re-run spherig fit"), std::string::npos)
       << r.error().message;
 }
 

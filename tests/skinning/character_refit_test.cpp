@@ -47,8 +47,7 @@ double worst_penetration(const CharacterRefit& refit, std::span<const glm::vec3>
 }
 
 // Plays every clip at 30 fps and returns the worst penetration over all frames (share of D).
-double worst_penetration_over_clips(const Fitted& f, RefitMode mode) {
-  CharacterRefit refit = make_refit(f, mode);
+double worst_penetration_over_clips(CharacterRefit refit, const Fitted& f) {
   std::vector<glm::vec3> full(f.character.vertex_count());
   double worst = -INFINITY;
   uint32_t frames = 0;
@@ -64,6 +63,10 @@ double worst_penetration_over_clips(const Fitted& f, RefitMode mode) {
   }
   EXPECT_GT(frames, 0u);
   return worst / f.fit.body.diagonal;
+}
+
+double worst_penetration_over_clips(const Fitted& f, RefitMode mode) {
+  return worst_penetration_over_clips(make_refit(f, mode), f);
 }
 
 std::vector<glm::mat4> identity_skinning(const Character& c) { return std::vector<glm::mat4>(c.slots.size(), glm::mat4(1.0f)); }
@@ -115,6 +118,28 @@ TEST(CharacterRefit, ClosedFormKeepsEveryDefiningPointInsideOnEveryFrameOfEveryS
     ASSERT_FALSE(f.character.clips.empty());
     EXPECT_LE(worst_penetration_over_clips(f, RefitMode::kClosed), 1e-7);
   }
+}
+
+TEST(CharacterRefit, PointFrameKeepsEveryDefiningPointInsideOnEveryFrameOfCesiumMan) {
+  // BindOptions::point_frame turns level offsets with three of their points instead of one
+  // triangle; the radius rule is the same, so containment must hold as with the default.
+  const fs::path cesium = fs::path(SPHERIG_SHARED_DATA_DIR) / "CesiumMan/CesiumMan.glb";
+  if (!fs::exists(cesium)) GTEST_SKIP() << "shared data absent: " << cesium;
+  const Fitted f = fit_file(cesium.string());
+  ASSERT_TRUE(f.ok);
+  BindOptions options;
+  options.point_frame = true;
+  auto binding = bind_spheres(f.character.bind_mesh, f.fit.body.set, options);
+  ASSERT_TRUE(binding.ok()) << binding.error().message;
+  uint32_t spread = 0, level = 0;
+  for (uint32_t k = 0; k < binding.value().sphere_count(); ++k) {
+    spread += binding.value().frames[k] == OffsetFrame::kPoints;
+    level += binding.value().rules[k] != CentreRule::kTangent;
+  }
+  EXPECT_GT(spread, level * 3 / 4) << spread << " of " << level << " level spheres";
+  auto refit = CharacterRefit::create(f.character, std::move(binding).value(), f.fit.sphere_joint, {});
+  ASSERT_TRUE(refit.ok()) << refit.error().message;
+  EXPECT_LE(worst_penetration_over_clips(std::move(refit).value(), f), 1e-7);
 }
 
 // Largest |sum_i w_i d_i| - max_i |d_i| over the kAffine spheres of `b` (share of `diagonal`),

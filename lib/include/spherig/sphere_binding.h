@@ -5,8 +5,8 @@
 //
 // Refit rule of one sphere with points s_i (rebuilt from the skinned vertices):
 //   centre c = float(rule(s) + F · centre_offset + centre_residual), where rule is its CentreRule
-//   and F the orthonormal frame of the triangle under its first point (so the offset turns with
-//   the body);
+//   and F the orthonormal frame of its OffsetFrame (the triangle under its first point, or its
+//   first three points), so the offset turns with the body;
 //   radius r = round_up(max_i(|c - s_i| - slack_i) + margin).
 // So every bound point is inside (or within the overhang it had at rest), at every frame,
 // whatever the deformation.
@@ -37,6 +37,15 @@ enum class CentreRule : uint8_t {
                  // stays tangent where it was grown; its other points only bound the radius
 };
 
+// What a sphere's centre offset turns with. Both frames are (edge a→b, in-plane normal to it,
+// face normal) of three positions a, b, c.
+enum class OffsetFrame : uint8_t {
+  kTriangle = 0,  // the corners of the mesh triangle under the first point (one triangle: it
+                  // turns with whatever joint mix skins those three vertices)
+  kPoints = 1,    // the sphere's points 0, 1, 2 (the first and two spread by farthest-point
+                  // sampling): the frame spans the sphere, not one triangle of it
+};
+
 // Flat arrays (SoA). Spheres keep the SphereSet's order; their points are consecutive.
 struct SphereBinding {
   // Per unique vertex: mesh vertex id, strictly ascending. The refit's input is the skinned
@@ -53,6 +62,7 @@ struct SphereBinding {
   // Per sphere.
   std::vector<uint32_t> sphere_offsets;  // sphere k owns points [offsets[k], offsets[k+1])
   std::vector<CentreRule> rules;
+  std::vector<OffsetFrame> frames;        // kPoints only for spheres with >= 3 points
   std::vector<glm::vec3> centre_offsets;  // remainder added to the rule's centre, in the first point's triangle frame
                                           // (rounding, or the part of an M1-A centre outside
                                           // the points' affine hull)
@@ -90,6 +100,11 @@ struct BindOptions {
   bool min_ball_per_frame = false;  // M2 spheres: Welzl on their points every frame (kMinBall),
                                     // else the affine rule (kAffine, as M1-A), which costs a
                                     // weighted sum instead of ~60 % of the closed-form refit
+  bool point_frame = false;  // level spheres with >= 3 kept points (not collinear at rest) turn
+                             // their offset with OffsetFrame::kPoints; gap spheres keep the
+                             // triangle (their tangent rule's normal). Off by default: on
+                             // CesiumMan it lowers the worst Hausdorff and costs some worst
+                             // coverage (docs/refit.md "Session 7")
 };
 
 // Every contact bound through its whole triangle, M2 by Welzl per frame (the session-1 binding;
@@ -112,7 +127,8 @@ Status validate_binding(const SphereBinding& binding);
 
 // Compact binary form: "SPHB", format version, counts, the arrays in declaration order,
 // little-endian, then an FNV-1a 64 checksum of everything before it.
-inline constexpr uint32_t kBindingFormatVersion = 3;  // 2: offsets in the triangle frame; 3: residuals
+inline constexpr uint32_t kBindingFormatVersion = 4;  // 2: offsets in the triangle frame; 3: residuals;
+                                                      // 4: a frame kind per sphere
 std::vector<uint8_t> serialize_binding(const SphereBinding& binding);
 // Reads serialize_binding's output; rejects a wrong magic, version, size (truncated or
 // trailing bytes), checksum or an invalid binding, with a message saying which.
