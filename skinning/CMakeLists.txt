@@ -20,6 +20,7 @@ add_library(spherig_skinning
   src/pose_sampler.cpp
   src/transform.cpp
   src/character_fit.cpp
+  src/pose_aware_fit.cpp
   src/character_refit.cpp
   src/character_rig.cpp
   src/sphere_file.cpp

@@ -77,6 +77,7 @@ if(SPHERIG_TESTS)
       skinning/character_refit_test.cpp
       skinning/sphere_file_test.cpp
       skinning/character_fit_test.cpp
+      skinning/pose_aware_fit_test.cpp
       skinning/self_collision_test.cpp
       skinning/render_character_test.cpp
       skinning/gltf_export_test.cpp

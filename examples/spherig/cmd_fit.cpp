@@ -18,6 +18,7 @@
 #include "spherig/character_rig.h"
 #include "spherig/gltf_loader.h"
 #include "spherig/metrics.h"
+#include "spherig/pose_aware_fit.h"
 #include "spherig/sphere_binding.h"
 #include "spherig/sphere_file.h"
 #include "spherig/sphere_fit.h"
@@ -31,6 +32,7 @@ struct FitCommand {
   std::string binding;
   FitArguments fit;
   bool metrics = true;
+  bool pose_aware = false;  // choose the torso's p and rays on the clips (pose_aware_fit.h)
 };
 
 nlohmann::json vec(const glm::vec3& v) { return {v.x, v.y, v.z}; }
@@ -71,7 +73,31 @@ int run_fit(const FitCommand& cmd) {
       std::fflush(stderr);
     };
   const Stopwatch fit_clock;
-  auto fitted = fit_character(character, fit_options);
+  nlohmann::json pose_aware;
+  Result<CharacterFit> fitted = Error{""};
+  if (cmd.pose_aware) {
+    auto chosen = fit_character_in_poses(character, fit_options);
+    if (chosen) {
+      const PoseAwareFit& p = chosen.value();
+      for (size_t i = 0; i < p.candidates.size(); ++i) {
+        const PoseAwareCandidate& c = p.candidates[i];
+        pose_aware["candidates"].push_back({{"torso_per_level", c.torso_per_level}, {"rays", c.rays},
+                                            {"rest_coverage", c.rest_coverage}, {"rest_hausdorff", c.rest_hausdorff},
+                                            {"worst_coverage", c.worst_coverage},
+                                            {"worst_hausdorff", c.worst_hausdorff}, {"play_goals", c.play_goals},
+                                            {"chosen", i == p.chosen}});
+        std::printf("pose-aware candidate torso=%u rays %u: rest %.2f %% / %.3f, sampled frames worst %.2f %% / %.3f "
+                    "(%u of 2 play goals)%s\n",
+                    c.torso_per_level, c.rays, c.rest_coverage, c.rest_hausdorff, c.worst_coverage, c.worst_hausdorff,
+                    c.play_goals, i == p.chosen ? "  <- chosen" : "");
+      }
+      fitted = std::move(chosen).value().fit;
+    } else {
+      fitted = chosen.error();
+    }
+  } else {
+    fitted = fit_character(character, fit_options);
+  }
   if (tty) std::fprintf(stderr, "\r%50s\r", "");
   if (!fitted) {
     std::fprintf(stderr, "spherig fit: %s: %s\n", cmd.file.c_str(), fitted.error().message.c_str());
@@ -88,6 +114,8 @@ int run_fit(const FitCommand& cmd) {
   core.binding_file = relative_to(binding_path, cmd.output);
   nlohmann::json doc = nlohmann::json::parse(sphere_file_json(core));
   doc["parameters"] = fit_parameters_json(cmd.fit, options.value(), fit.body.max_spheres);
+  // The candidates' figures; the chosen one's torso p and rays replace the arguments'.
+  if (!pose_aware.is_null()) doc["parameters"]["pose_aware"] = pose_aware;
 
   std::vector<uint32_t> region_triangles(fit.regions.regions.size(), 0);
   for (uint32_t r : fit.triangle_region) ++region_triangles[r];
@@ -232,6 +260,9 @@ void add_fit_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("!--no-metrics", c->metrics, "skip the METRICS.md figures");
   cmd->add_option("-o,--output", c->output, "output JSON file")->required();
   cmd->add_option("--binding", c->binding, "binary binding file (default: the output with extension .sphb)");
+  cmd->add_flag("--pose-aware", c->pose_aware,
+                "fit the torso with p = 2, 3, 4, 5 (rays 80, 81, 80, 80), keep the one that best meets the play goals "
+                "on 8 frames of every clip (docs/refit.md session 7)");
   cmd->callback([c, &exit_code] { exit_code = run_fit(*c); });
 }
 

@@ -35,9 +35,9 @@ struct Variant {
   uint32_t spheres = 0, vertices = 0, points = 0;
 };
 
-enum class Kind { kClosed, kCeres, kRigid, kEveryContact, kFourPoints, kClosedUnbudgeted, kCeresUnbudgeted };
+enum class Kind { kClosed, kCeres, kRigid, kEveryContact, kFourPoints, kPointFrame, kClosedUnbudgeted, kCeresUnbudgeted };
 constexpr Kind kKinds[] = {Kind::kClosed, Kind::kCeres, Kind::kRigid, Kind::kEveryContact, Kind::kFourPoints,
-                           Kind::kClosedUnbudgeted, Kind::kCeresUnbudgeted};
+                           Kind::kPointFrame, Kind::kClosedUnbudgeted, Kind::kCeresUnbudgeted};
 
 struct Fixture {
   Character character;
@@ -65,6 +65,7 @@ Status add_variant(Fixture& f, Kind kind, const CharacterFit& fit) {
   BindOptions bind;
   if (kind == Kind::kEveryContact) bind = kEveryContact;  // session 1
   if (kind == Kind::kFourPoints) bind.level_points = 4;   // the default until session 4
+  bind.point_frame = kind == Kind::kPointFrame;          // session 7's option
   auto binding = bind_spheres(f.character.bind_mesh, fit.body.set, bind);
   if (!binding) return Error{binding.error().message};
   auto r = CharacterRefit::create(f.character, std::move(binding).value(), fit.sphere_joint, options);
@@ -157,6 +158,7 @@ void BM_Update(benchmark::State& state, const char* name, Kind kind) {
   BENCHMARK_CAPTURE(BM_Update, name##_closed, #name, Kind::kClosed)->Unit(benchmark::kMicrosecond);                \
   BENCHMARK_CAPTURE(BM_Update, name##_closed_all_contacts, #name, Kind::kEveryContact)->Unit(benchmark::kMicrosecond); \
   BENCHMARK_CAPTURE(BM_Update, name##_closed_4_points, #name, Kind::kFourPoints)->Unit(benchmark::kMicrosecond);   \
+  BENCHMARK_CAPTURE(BM_Update, name##_closed_point_frame, #name, Kind::kPointFrame)->Unit(benchmark::kMicrosecond); \
   BENCHMARK_CAPTURE(BM_Update, name##_ceres, #name, Kind::kCeres)->Unit(benchmark::kMicrosecond);                  \
   BENCHMARK_CAPTURE(BM_Update, name##_rigid, #name, Kind::kRigid)->Unit(benchmark::kMicrosecond);                  \
   BENCHMARK_CAPTURE(BM_Update, name##_closed_unbudgeted, #name, Kind::kClosedUnbudgeted)->Unit(benchmark::kMicrosecond); \
@@ -190,6 +192,7 @@ class RatioReporter : public benchmark::ConsoleReporter {
                    closed = t("BM_Update/" + name + "_closed"), ceres = t("BM_Update/" + name + "_ceres"),
                    rigid = t("BM_Update/" + name + "_rigid"), all = t("BM_Update/" + name + "_closed_all_contacts"),
                    four = t("BM_Update/" + name + "_closed_4_points"),
+                   spread = t("BM_Update/" + name + "_closed_point_frame"),
                    free_closed = t("BM_Update/" + name + "_closed_unbudgeted"),
                    free_ceres = t("BM_Update/" + name + "_ceres_unbudgeted");
       if (lbs <= 0 || closed <= 0) continue;
@@ -213,6 +216,9 @@ class RatioReporter : public benchmark::ConsoleReporter {
       if (four > 0)
         std::printf("  4 points per level sphere (default until session 4): %s: closed %.2f = %.3f of full LBS\n",
                     describe(Kind::kFourPoints).c_str(), four, four / lbs);
+      if (spread > 0)
+        std::printf("  point frame (BindOptions::point_frame): %s: closed %.2f = %.3f of full LBS\n",
+                    describe(Kind::kPointFrame).c_str(), spread, spread / lbs);
       if (all > 0)
         std::printf("  every contact (session 1): %s: closed %.1f = %.3f of full LBS\n",
                     describe(Kind::kEveryContact).c_str(), all, all / lbs);

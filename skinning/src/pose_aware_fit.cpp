@@ -1,0 +1,115 @@
+// Candidate fits measured on sampled frames of the character's clips (pose_aware_fit.h).
+#include "spherig/pose_aware_fit.h"
+
+#include <algorithm>
+#include <string>
+#include <tuple>
+
+#include "spherig/metrics.h"
+#include "spherig/pose_sampler.h"
+#include "spherig/skinning.h"
+#include "spherig/sphere_binding.h"
+#include "spherig/sphere_refit.h"
+#include "spherig/surface_sampling.h"
+
+namespace spherig {
+namespace {
+
+constexpr double kRestCoverage = 99.5, kRestHausdorff = 2.5;  // issue 4, % and % of D
+constexpr double kPlayCoverage = 99.0, kCoverageDrop = 0.5, kHausdorffRatio = 1.5;  // issue 5
+
+// coverage(0.5 %) in % and Hausdorff in % of D of `spheres` on `mesh` at `points`.
+Result<std::pair<double, double>> measure(const TriangleMesh& mesh, std::span<const Sphere> spheres, float diagonal,
+                                          std::span<const glm::vec3> points) {
+  MetricsOptions options;
+  options.coverage_epsilons = {0.005f};
+  options.volume_points = 0;
+  auto m = evaluate_sphere_set(mesh, spheres, diagonal, points, options);
+  if (!m) return m.error();
+  return std::pair{100.0 * m.value().coverage[0], m.value().percent_of_diagonal(m.value().hausdorff)};
+}
+
+// The candidate's figures: rest, then every sampled frame of every clip.
+Result<PoseAwareCandidate> evaluate(const Character& character, const CharacterFit& fit,
+                                    std::span<const SurfaceSample> samples, const PoseAwareFitOptions& options) {
+  PoseAwareCandidate c;
+  const float diagonal = fit.body.diagonal;
+  auto binding = bind_spheres(character.bind_mesh, fit.body.set);
+  if (!binding) return binding.error();
+  const SphereBinding& b = binding.value();
+  TriangleMesh posed = character.bind_mesh;
+  std::vector<glm::vec3> points(samples.size());
+  evaluate_samples(posed.positions, posed.triangles, samples, points);
+  auto rest = measure(posed, b.rest, diagonal, points);
+  if (!rest) return rest.error();
+  std::tie(c.rest_coverage, c.rest_hausdorff) = rest.value();
+  c.rest_goals = c.rest_coverage >= kRestCoverage && c.rest_hausdorff <= kRestHausdorff;
+  c.worst_coverage = 100.0;
+  Pose pose = make_pose(character);
+  RefitBuffers buffers(b);
+  std::vector<glm::vec3> bound(b.vertices.size());
+  std::vector<Sphere> spheres(b.sphere_count());
+  for (const Clip& clip : character.clips)
+    for (uint32_t k = 0; k < options.frames_per_clip; ++k) {
+      const float t = clip.start + clip.duration * float(k) / float(options.frames_per_clip - 1);
+      sample_pose(character, &clip, t, TimeWrap::kClamp, pose);
+      skin_positions(character, pose.skinning, posed.positions);
+      for (size_t j = 0; j < b.vertices.size(); ++j) bound[j] = posed.positions[b.vertices[j]];
+      if (Status s = refit_spheres(b, bound, buffers.state(), spheres); !s) return Error{s.message()};
+      evaluate_samples(posed.positions, posed.triangles, samples, points);
+      auto frame = measure(posed, spheres, diagonal, points);
+      if (!frame) return frame.error();
+      c.worst_coverage = std::min(c.worst_coverage, frame.value().first);
+      c.worst_hausdorff = std::max(c.worst_hausdorff, frame.value().second);
+    }
+  c.play_goals = uint32_t(c.worst_coverage >= kPlayCoverage && c.worst_coverage >= c.rest_coverage - kCoverageDrop) +
+                 uint32_t(c.worst_hausdorff <= kHausdorffRatio * c.rest_hausdorff);
+  return c;
+}
+
+// True if `a` is a better choice than `b` (pose_aware_fit.h): rest goals, play goals met, then,
+// short of both play goals, the lower worst Hausdorff over rest (a fit that meets every goal is
+// not traded for a lower ratio: the earlier candidate, the default's, stays).
+bool better(const PoseAwareCandidate& a, const PoseAwareCandidate& b) {
+  if (a.rest_goals != b.rest_goals) return a.rest_goals;
+  if (a.play_goals != b.play_goals) return a.play_goals > b.play_goals;
+  return a.play_goals < 2 && a.worst_hausdorff * b.rest_hausdorff < b.worst_hausdorff * a.rest_hausdorff;
+}
+
+}  // namespace
+
+Result<PoseAwareFit> fit_character_in_poses(const Character& character, const CharacterFitOptions& options,
+                                            const PoseAwareFitOptions& pose_options) {
+  if (pose_options.torso_candidates.empty()) return Error{"pose-aware fit: no candidate"};
+  if (pose_options.frames_per_clip < 2) return Error{"pose-aware fit: frames_per_clip must be >= 2"};
+  if (pose_options.surface_samples == 0) return Error{"pose-aware fit: surface_samples must be > 0"};
+  PoseAwareFit out;
+  if (character.clips.empty()) {
+    auto fit = fit_character(character, options);
+    if (!fit) return fit.error();
+    out.fit = std::move(fit).value();
+    return out;
+  }
+  auto samples = sample_surface(character.bind_mesh, pose_options.surface_samples, MetricsOptions{}.surface_seed);
+  if (!samples) return samples.error();
+  for (size_t i = 0; i < pose_options.torso_candidates.size(); ++i) {
+    CharacterFitOptions o = options;
+    std::tie(o.torso_per_level, o.body.rays) = pose_options.torso_candidates[i];
+    auto fit = fit_character(character, o);
+    if (!fit)
+      return Error{"pose-aware fit: candidate torso=" + std::to_string(o.torso_per_level) + " rays " +
+                   std::to_string(o.body.rays) + ": " + fit.error().message};
+    auto c = evaluate(character, fit.value(), samples.value(), pose_options);
+    if (!c) return c.error();
+    c.value().torso_per_level = o.torso_per_level;
+    c.value().rays = o.body.rays;
+    out.candidates.push_back(c.value());
+    if (i == 0 || better(c.value(), out.candidates[out.chosen])) {
+      out.chosen = uint32_t(i);
+      out.fit = std::move(fit).value();
+    }
+  }
+  return out;
+}
+
+}  // namespace spherig
