@@ -115,7 +115,9 @@ Result<SphereRig> deserialize_rig(std::span<const uint8_t> bytes) {
   if (version != kRigFormatVersion)
     return Error{"rig file: format version " + std::to_string(version) + ", this build reads " +
                  std::to_string(kRigFormatVersion) +
-                 (version < kRigFormatVersion ? " (written before the direction contact offsets: re-run spherig fit)" : "")};
+                 (version < 3                  ? " (written before the direction contact offsets: re-run spherig fit)"
+                  : version < kRigFormatVersion ? " (its binding predates SPHB format 4: re-run spherig fit)"
+                                                : "")};
   const auto body = bytes.first(bytes.size() - 8);
   if (ByteReader(bytes.subspan(bytes.size() - 8)).u64() != fnv1a64(body))
     return Error{"rig file: checksum mismatch (truncated or corrupt)"};

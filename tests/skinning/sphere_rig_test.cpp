@@ -140,8 +140,9 @@ TEST(SphereRig, RejectsBadMagicAndVersion) {
   version[4] = 99;
   reseal(version);
   EXPECT_NE(deserialize_rig(version).error().message.find("version 99"), std::string::npos);
-  // Versions 1 (before the contact offsets) and 2 (scalar offsets, no grid) say what to do.
-  for (uint8_t old : {1, 2}) {
+  // Versions 1 (before the contact offsets), 2 (scalar offsets, no grid) and 3 (SPHB 3 inside)
+  // say what to do.
+  for (uint8_t old : {1, 2, 3}) {
     version[4] = old;
     reseal(version);
     EXPECT_NE(deserialize_rig(version).error().message.find("re-run spherig fit"), std::string::npos)

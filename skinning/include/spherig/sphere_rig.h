@@ -71,9 +71,10 @@ Status validate_rig(const SphereRig& rig);
 
 // Binary form (.sphr): "SPHR", kRigFormatVersion, the arrays above, the binding as its SPHB
 // blob (serialize_binding), little-endian (byte_stream.h), then an FNV-1a 64 checksum of
-// everything before. Version 2 added the contact offsets, version 3 their direction grid; an
-// older file is refused with a message to re-run spherig fit.
-inline constexpr uint32_t kRigFormatVersion = 3;
+// everything before. Version 2 added the contact offsets, version 3 their direction grid,
+// version 4 carries SPHB format 4 (a frame kind per sphere); an older file is refused with a
+// message to re-run spherig fit.
+inline constexpr uint32_t kRigFormatVersion = 4;
 std::vector<uint8_t> serialize_rig(const SphereRig& rig);
 // Reads serialize_rig's output; safe for untrusted bytes. Rejects a wrong magic or version, a
 // truncated file or trailing bytes, a checksum mismatch and an invalid rig, saying which.
