@@ -233,7 +233,8 @@ Result<SphereBinding> bind_spheres(const TriangleMesh& bind_mesh, const SphereSe
     RefitSupport support;
     if (!detail::rule_centre(b, k, skinned, points, buffers.scratch, support, rule))
       return Error{"bind: " + sphere_name(k) + ": non-finite points"};
-    // The offset lives in the frame of the first point's triangle, so it turns with the body.
+    // The offset lives in a frame that turns with the body: the first point's triangle, or
+    // (point_frame) the sphere's first three points when they span a plane at rest.
     if (options.point_frame && b.rules[k] != CentreRule::kTangent && count >= 3) {
       const dvec3 e = dvec3(points[1]) - dvec3(points[0]), f = dvec3(points[2]) - dvec3(points[0]);
       const dvec3 n = glm::cross(e, f);
