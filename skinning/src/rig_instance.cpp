@@ -14,6 +14,8 @@ Result<RigInstance> RigInstance::create(const SphereRig& rig, const RigOptions& 
   if (Status s = validate_rig(rig); !s) return Error{s.message()};
   if (!(options.margin >= 0.0f) || !std::isfinite(options.margin))
     return Error{"rig instance: margin must be finite and >= 0"};
+  if (!(options.coherence >= 0.0f) || !std::isfinite(options.coherence))
+    return Error{"rig instance: coherence must be finite and >= 0"};
   auto include = parse_region_pairs(options.include, rig.region_names);
   if (!include) return Error{"rig instance: include: " + include.error().message};
   auto exclude = parse_region_pairs(options.exclude, rig.region_names);
@@ -34,6 +36,8 @@ Result<RigInstance> RigInstance::create(const SphereRig& rig, const RigOptions& 
                                        : collider.value().set_offsets(rig.contact_offsets);
     if (!s) return Error{"rig instance: contact offsets: " + s.message()};
   }
+  if (Status s = collider.value().set_coherence(options.coherence * rig.diagonal); !s)
+    return Error{"rig instance: " + s.message()};
 
   RigInstance out;
   out.rig_ = &rig;
@@ -90,6 +94,7 @@ Result<RigInstance> RigInstance::create(const SphereRig& rig, const RigOptions& 
 void RigInstance::reset() {
   const std::span<RefitSupport> support = view(support_);
   std::fill(support.begin(), support.end(), RefitSupport{});
+  collider_.forget_coherence();
 }
 
 Status RigInstance::update(std::span<const glm::mat4> matrices) {

@@ -205,6 +205,40 @@ TEST(RigInstance, ACopyUpdatesLikeTheOriginalWithoutAllocating) {
   EXPECT_GT(contacts, 0u);
 }
 
+TEST(RigInstance, ACandidateListKeptBetweenFramesGivesTheSameContactsWithoutAllocating) {
+  const auto& f = humanoid_rig();
+  ASSERT_TRUE(f.ok);
+  RigOptions options;
+  options.coherence = 0.005f;
+  RigInstance scratch = make_instance(f.rig), coherent = make_instance(f.rig, options);
+  Pose pose = make_pose(f.character);
+  uint64_t frames = 0, contacts = 0;
+  for (const Clip& clip : f.character.clips) {
+    scratch.reset();
+    coherent.reset();
+    for (float t : frame_times(clip, 30.0)) {
+      sample_pose(f.character, &clip, t, TimeWrap::kClamp, pose);
+      ASSERT_TRUE(scratch.update(pose.skinning));
+      const uint64_t before = test::allocation_count();
+      const Status s = coherent.update(pose.skinning);
+      ASSERT_EQ(test::allocation_count(), before) << clip.name << " t=" << t;
+      ASSERT_TRUE(s.ok()) << s.message();
+      ASSERT_EQ(coherent.contacts().size(), scratch.contacts().size()) << clip.name << " t=" << t;
+      for (size_t i = 0; i < scratch.contacts().size(); ++i)
+        ASSERT_TRUE(test::same_geometry(coherent.contacts()[i], scratch.contacts()[i])) << clip.name << " t=" << t;
+      ASSERT_EQ(coherent.summary().size(), scratch.summary().size()) << clip.name << " t=" << t;
+      for (size_t i = 0; i < scratch.summary().size(); ++i)
+        ASSERT_EQ(std::memcmp(&coherent.summary()[i], &scratch.summary()[i], sizeof(RegionPairContact)), 0);
+      ++frames, contacts += scratch.contacts().size();
+    }
+  }
+  EXPECT_GT(contacts, 0u) << "no contact: the comparison tested nothing";
+  const uint64_t builds = coherent.collider().coherence_builds();
+  EXPECT_GT(builds, 0u);
+  EXPECT_LT(builds, frames / 2) << "the list was rebuilt on most frames: coherence kept nothing";
+  EXPECT_EQ(scratch.collider().coherence_builds(), 0u);
+}
+
 TEST(RigInstance, InstancesOfOneRigAreIndependent) {
   const auto& f = humanoid_rig();
   ASSERT_TRUE(f.ok);
@@ -275,6 +309,13 @@ TEST(RigInstance, RejectsBadOptions) {
   auto r = RigInstance::create(f.rig, options);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("margin"), std::string::npos);
+  for (float coherence : {-0.01f, std::nanf(""), INFINITY}) {
+    options = {};
+    options.coherence = coherence;
+    r = RigInstance::create(f.rig, options);
+    ASSERT_FALSE(r.ok()) << coherence;
+    EXPECT_NE(r.error().message.find("coherence"), std::string::npos) << r.error().message;
+  }
   options = {};
   options.include = {"torso:no_such_region"};
   r = RigInstance::create(f.rig, options);

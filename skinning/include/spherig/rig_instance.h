@@ -50,6 +50,9 @@ struct RigOptions {
   ContactMode contacts = ContactMode::kDeepestPerRegionPair;  // sphere_collider.h; as SelfCollision
   float margin = 0.0f;                     // contact margin, fraction of rig.diagonal (>= 0)
   bool offsets = true;                     // apply rig.contact_offsets (false: contact iff overlap)
+  // Skin of the sphere query's candidate list kept between frames, fraction of rig.diagonal (>= 0;
+  // SphereCollider::set_coherence: same contacts, faster when frames come in order); 0: off.
+  float coherence = 0.0f;
   uint32_t hops = kDefaultFilterHops;      // region pairs within this many tree edges are not tested
   std::vector<std::string> include;        // "a:b" region names tested even within `hops`
   std::vector<std::string> exclude;        // "a:b" region names never tested
@@ -60,8 +63,8 @@ struct RigOptions {
 class alignas(64) RigInstance {
  public:
   // Sizes every buffer for `rig`; joint_matrices() starts as identities (the bind pose).
-  // Errors: an invalid rig (validate_rig), a negative or non-finite margin, an unknown region
-  // name in include/exclude, and those of CollisionFilter / SphereCollider creation.
+  // Errors: an invalid rig (validate_rig), a negative or non-finite margin or coherence, an
+  // unknown region name in include/exclude, and those of CollisionFilter / SphereCollider creation.
   static Result<RigInstance> create(const SphereRig& rig, const RigOptions& options = {});
   RigInstance(RigInstance&&) noexcept = default;
   RigInstance& operator=(RigInstance&&) noexcept = default;
@@ -81,8 +84,9 @@ class alignas(64) RigInstance {
   // The last update()'s result (ok before the first).
   const Status& status() const { return status_; }
 
-  // Forgets the previous frame's minimum-ball warm starts (e.g. after a cut to another clip),
-  // as CharacterRefit::reset does; the same frames after the same resets give the same bits.
+  // Forgets the previous frame's minimum-ball warm starts and the query's candidate list (e.g.
+  // after a cut to another clip), as CharacterRefit::reset does; the same frames after the same
+  // resets give the same bits.
   void reset();
 
   // Outputs of the last update(), in model units and model space.
