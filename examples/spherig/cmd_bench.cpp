@@ -417,7 +417,7 @@ int run_bench(const BenchCommand& cmd) {
   if (!(cmd.fps > 0.0) || !std::isfinite(cmd.fps) || cmd.fps > 10000.0)
     return fail("--fps " + std::to_string(cmd.fps) + ": must be in (0, 10000]");
   if (cmd.repeat == 0) return fail("--repeat: must be >= 1");
-  if (!(cmd.coherence >= 0.0) || !std::isfinite(cmd.coherence)) return fail("--coherence: must be finite and >= 0");
+  if (!(cmd.coherence >= 0.0 && cmd.coherence <= 1.0)) return fail("--coherence: must be in [0, 1] (a fraction of D)");
   if (cmd.timing != "in-order" && cmd.timing != "repeat")
     return fail("--timing " + cmd.timing + ": expected in-order or repeat");
   if (!(cmd.margin >= 0.0) || !std::isfinite(cmd.margin)) return fail("--margin: must be finite and >= 0");

@@ -74,30 +74,31 @@ int run_fit(const FitCommand& cmd) {
     };
   const Stopwatch fit_clock;
   nlohmann::json pose_aware;
-  Result<CharacterFit> fitted = Error{""};
-  if (cmd.pose_aware) {
+  CharacterFitOptions used = options.value();  // what the file records: the chosen candidate's
+  const auto fit_chosen = [&]() -> Result<CharacterFit> {
+    if (!cmd.pose_aware) return fit_character(character, fit_options);
     auto chosen = fit_character_in_poses(character, fit_options);
-    if (chosen) {
-      const PoseAwareFit& p = chosen.value();
-      for (size_t i = 0; i < p.candidates.size(); ++i) {
-        const PoseAwareCandidate& c = p.candidates[i];
-        pose_aware["candidates"].push_back({{"torso_per_level", c.torso_per_level}, {"rays", c.rays},
-                                            {"rest_coverage", c.rest_coverage}, {"rest_hausdorff", c.rest_hausdorff},
-                                            {"worst_coverage", c.worst_coverage},
-                                            {"worst_hausdorff", c.worst_hausdorff}, {"play_goals", c.play_goals},
-                                            {"chosen", i == p.chosen}});
-        std::printf("pose-aware candidate torso=%u rays %u: rest %.2f %% / %.3f, sampled frames worst %.2f %% / %.3f "
-                    "(%u of 2 play goals)%s\n",
-                    c.torso_per_level, c.rays, c.rest_coverage, c.rest_hausdorff, c.worst_coverage, c.worst_hausdorff,
-                    c.play_goals, i == p.chosen ? "  <- chosen" : "");
-      }
-      fitted = std::move(chosen).value().fit;
-    } else {
-      fitted = chosen.error();
+    if (!chosen) return chosen.error();
+    PoseAwareFit& p = chosen.value();
+    for (size_t i = 0; i < p.candidates.size(); ++i) {
+      const PoseAwareCandidate& c = p.candidates[i];
+      pose_aware["candidates"].push_back({{"torso_per_level", c.torso_per_level}, {"rays", c.rays},
+                                          {"rest_coverage", c.rest_coverage}, {"rest_hausdorff", c.rest_hausdorff},
+                                          {"worst_coverage", c.worst_coverage},
+                                          {"worst_hausdorff", c.worst_hausdorff}, {"play_goals", c.play_goals},
+                                          {"chosen", i == p.chosen}});
+      std::printf("pose-aware candidate torso=%u rays %u: rest %.2f %% / %.3f, sampled frames worst %.2f %% / %.3f "
+                  "(%u of 2 play goals)%s\n",
+                  c.torso_per_level, c.rays, c.rest_coverage, c.rest_hausdorff, c.worst_coverage, c.worst_hausdorff,
+                  c.play_goals, i == p.chosen ? "  <- chosen" : "");
     }
-  } else {
-    fitted = fit_character(character, fit_options);
-  }
+    if (!p.candidates.empty()) {
+      used.torso_per_level = p.candidates[p.chosen].torso_per_level;
+      used.body.rays = p.candidates[p.chosen].rays;
+    }
+    return std::move(p.fit);
+  };
+  Result<CharacterFit> fitted = fit_chosen();
   if (tty) std::fprintf(stderr, "\r%50s\r", "");
   if (!fitted) {
     std::fprintf(stderr, "spherig fit: %s: %s\n", cmd.file.c_str(), fitted.error().message.c_str());
@@ -113,8 +114,8 @@ int run_fit(const FitCommand& cmd) {
   SphereFile core = sphere_file_from_fit(character, fit, cmd.file);
   core.binding_file = relative_to(binding_path, cmd.output);
   nlohmann::json doc = nlohmann::json::parse(sphere_file_json(core));
-  doc["parameters"] = fit_parameters_json(cmd.fit, options.value(), fit.body.max_spheres);
-  // The candidates' figures; the chosen one's torso p and rays replace the arguments'.
+  doc["parameters"] = fit_parameters_json(cmd.fit, used, fit.body.max_spheres);
+  // The candidates' figures (the chosen one's torso p and rays are the parameters above).
   if (!pose_aware.is_null()) doc["parameters"]["pose_aware"] = pose_aware;
 
   std::vector<uint32_t> region_triangles(fit.regions.regions.size(), 0);
@@ -261,8 +262,9 @@ void add_fit_command(CLI::App& app, int& exit_code) {
   cmd->add_option("-o,--output", c->output, "output JSON file")->required();
   cmd->add_option("--binding", c->binding, "binary binding file (default: the output with extension .sphb)");
   cmd->add_flag("--pose-aware", c->pose_aware,
-                "fit the torso with p = 2, 3, 4, 5 (rays 80, 81, 80, 80), keep the one that best meets the play goals "
-                "on 8 frames of every clip (docs/refit.md session 7)");
+                "fit the torso with p = 2, 3, 4, 5 (rays 80, 81, 80, 80; the rays and the torso's p replace --rays and "
+                "--per-level's), keep the one that best meets the play goals on 16 frames of every clip "
+                "(docs/refit.md session 7)");
   cmd->callback([c, &exit_code] { exit_code = run_fit(*c); });
 }
 

@@ -591,126 +591,127 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
   }
   // Each sweep visits every sphere once; a later sphere's moves change which samples an
   // earlier one alone covers, so another sweep finds moves the first could not.
-  for (uint32_t sweep = 0; sweep < options.sweeps; ++sweep)
-  for (size_t k = 0; k < set.spheres.size(); ++k) {
-    Sphere& s = set.spheres[k].sphere;
-    if (!query.inside(s.center)) continue;
-    defining.clear();
-    for (const SurfaceSample& c : set.contacts_of(k)) defining.push_back(point_of(mesh, c));
-    float depth = query.distance(s.center);
-    const float limit = limits[k];
-    // Only the points whose count this sphere decides can change a move's score: samples that
-    // it alone covers or that nothing covers, shell points that it alone holds or nothing
-    // holds. They are gathered once per step size and taken move, within the reach of every
-    // move of the step and in the grid's order, so each move's sums add the same non-zero
-    // terms in the same order as visiting the grid for that move alone would.
-    auto gather = [&](float reach) {
-      near_samples.clear();
-      near_shell.clear();
-      // A count above 1 is never this sphere's alone (was is 0 or 1): no distance needed.
-      grid.visit(s.center, reach + eps, [&](uint32_t i, const glm::vec3& p) {
-        if (cover[i] > 1) return;
-        const int was = gap_of(p, s) <= eps;
-        if (cover[i] == uint32_t(was)) near_samples.push_back({p, 0.0f, was});
-      });
-      shell_grid.visit(s.center, reach, [&](uint32_t q, const glm::vec3& p) {
-        if (inside[q] > 1) return;
-        const int was = gap_of(p, s) < 0.0f;
-        if (inside[q] == uint32_t(was)) near_shell.push_back({p, weight[q], was});
-      });
-    };
-    // Score of replacing s by each of the moves (below): samples only this sphere covers minus
-    // the price of the shell volume only it holds. All moves in one pass over the points, each
-    // move's terms added in the order scoring it alone would add them; the moves sharing a
-    // centre (7 centres) share its distance, gap_of's first term.
-    constexpr int kMoves = 20;
-    auto centre_of = [](int move) { return move < 18 ? move / 6 * 2 + move % 2 : 6; };
-    auto score_moves = [&](const Sphere (&ts)[kMoves], double (&gain)[kMoves]) {
-      glm::vec3 centres[7];
-      for (int move = 0; move < kMoves; ++move) centres[centre_of(move)] = ts[move].center;
-      int64_t covered[kMoves] = {};
-      double volume[kMoves] = {};
-      float distance[7];
-      for (const Scored& e : near_samples) {
-        for (int c = 0; c < 7; ++c) distance[c] = glm::distance(e.p, centres[c]);
-        for (int move = 0; move < kMoves; ++move)
-          covered[move] += int(distance[centre_of(move)] - ts[move].radius <= eps) - e.was;
-      }
-      for (const Scored& e : near_shell) {
-        for (int c = 0; c < 7; ++c) distance[c] = glm::distance(e.p, centres[c]);
-        for (int move = 0; move < kMoves; ++move) {
-          const int d = int(distance[centre_of(move)] - ts[move].radius < 0.0f) - e.was;
-          if (d != 0) volume[move] += double(d) * e.weight;
-        }
-      }
-      for (int move = 0; move < kMoves; ++move)
-        gain[move] = double(covered[move]) - double(options.outside_price) * volume[move];
-    };
-    auto allowed = [&](const Sphere& t, float& t_depth) {
-      if (glm::distance(t.center, s.center) >= depth) return false;
-      size_t held = 0;
-      for (const glm::vec3& p : defining) held += glm::distance(t.center, p) <= t.radius ? 1 : 0;
-      if (held == 0 && !defining.empty()) return false;
-      t_depth = query.distance(t.center);
-      return t.radius - t_depth <= limit;
-    };
-    bool moved = false;
-    float step = options.first_step;
-    Sphere moves[kMoves];
-    double gains[kMoves];
-    for (uint32_t level = 0; level < options.steps; ++level, step *= 0.5f) {
-      for (uint32_t m = 0; m < options.moves_per_step; ++m) {
-        // Centre steps with the radius held, grown or shrunk by the step (the far or near
-        // side held), and radius steps alone.
-        float widest = s.radius;
-        for (int move = 0; move < kMoves; ++move) {
-          const int axis = move / 6, grow = move % 6 / 2 - 1;
-          const float sign = move % 2 ? -1.0f : 1.0f;
-          Sphere& t = moves[move];
-          t = s;
-          if (axis < 3) {
-            t.center[axis] += sign * step;
-            t.radius += float(grow) * step;
-          } else {
-            t.radius += sign * step;
-          }
-          widest = std::max(widest, t.radius + glm::distance(s.center, t.center));
-        }
-        gather(widest);
-        Sphere best = s;
-        double best_gain = 0.0;
-        float best_depth = depth;
-        // The score first: most moves gain nothing, and only a better one needs the
-        // distance query of the allowed test.
-        score_moves(moves, gains);
-        for (int move = 0; move < kMoves; ++move) {
-          const Sphere& t = moves[move];
-          if (!(t.radius > 0.0f)) continue;
-          const double gain = gains[move];
-          if (!(gain > best_gain)) continue;
-          float t_depth = 0.0f;
-          if (!allowed(t, t_depth)) continue;
-          best = t;
-          best_gain = gain;
-          best_depth = t_depth;
-        }
-        if (!(best_gain > 0.0)) break;
-        // Take the move: update the counts.
-        const float reach = std::max(s.radius, best.radius + glm::distance(s.center, best.center));
+  for (uint32_t sweep = 0; sweep < options.sweeps; ++sweep) {
+    for (size_t k = 0; k < set.spheres.size(); ++k) {
+      Sphere& s = set.spheres[k].sphere;
+      if (!query.inside(s.center)) continue;
+      defining.clear();
+      for (const SurfaceSample& c : set.contacts_of(k)) defining.push_back(point_of(mesh, c));
+      float depth = query.distance(s.center);
+      const float limit = limits[k];
+      // Only the points whose count this sphere decides can change a move's score: samples that
+      // it alone covers or that nothing covers, shell points that it alone holds or nothing
+      // holds. They are gathered once per step size and taken move, within the reach of every
+      // move of the step and in the grid's order, so each move's sums add the same non-zero
+      // terms in the same order as visiting the grid for that move alone would.
+      auto gather = [&](float reach) {
+        near_samples.clear();
+        near_shell.clear();
+        // A count above 1 is never this sphere's alone (was is 0 or 1): no distance needed.
         grid.visit(s.center, reach + eps, [&](uint32_t i, const glm::vec3& p) {
-          cover[i] += uint32_t(gap_of(p, best) <= eps);
-          cover[i] -= uint32_t(gap_of(p, s) <= eps);
+          if (cover[i] > 1) return;
+          const int was = gap_of(p, s) <= eps;
+          if (cover[i] == uint32_t(was)) near_samples.push_back({p, 0.0f, was});
         });
         shell_grid.visit(s.center, reach, [&](uint32_t q, const glm::vec3& p) {
-          inside[q] += uint32_t(gap_of(p, best) < 0.0f);
-          inside[q] -= uint32_t(gap_of(p, s) < 0.0f);
+          if (inside[q] > 1) return;
+          const int was = gap_of(p, s) < 0.0f;
+          if (inside[q] == uint32_t(was)) near_shell.push_back({p, weight[q], was});
         });
-        s = best;
-        depth = best_depth;
-        moved = true;
+      };
+      // Score of replacing s by each of the moves (below): samples only this sphere covers minus
+      // the price of the shell volume only it holds. All moves in one pass over the points, each
+      // move's terms added in the order scoring it alone would add them; the moves sharing a
+      // centre (7 centres) share its distance, gap_of's first term.
+      constexpr int kMoves = 20;
+      auto centre_of = [](int move) { return move < 18 ? move / 6 * 2 + move % 2 : 6; };
+      auto score_moves = [&](const Sphere (&ts)[kMoves], double (&gain)[kMoves]) {
+        glm::vec3 centres[7];
+        for (int move = 0; move < kMoves; ++move) centres[centre_of(move)] = ts[move].center;
+        int64_t covered[kMoves] = {};
+        double volume[kMoves] = {};
+        float distance[7];
+        for (const Scored& e : near_samples) {
+          for (int c = 0; c < 7; ++c) distance[c] = glm::distance(e.p, centres[c]);
+          for (int move = 0; move < kMoves; ++move)
+            covered[move] += int(distance[centre_of(move)] - ts[move].radius <= eps) - e.was;
+        }
+        for (const Scored& e : near_shell) {
+          for (int c = 0; c < 7; ++c) distance[c] = glm::distance(e.p, centres[c]);
+          for (int move = 0; move < kMoves; ++move) {
+            const int d = int(distance[centre_of(move)] - ts[move].radius < 0.0f) - e.was;
+            if (d != 0) volume[move] += double(d) * e.weight;
+          }
+        }
+        for (int move = 0; move < kMoves; ++move)
+          gain[move] = double(covered[move]) - double(options.outside_price) * volume[move];
+      };
+      auto allowed = [&](const Sphere& t, float& t_depth) {
+        if (glm::distance(t.center, s.center) >= depth) return false;
+        size_t held = 0;
+        for (const glm::vec3& p : defining) held += glm::distance(t.center, p) <= t.radius ? 1 : 0;
+        if (held == 0 && !defining.empty()) return false;
+        t_depth = query.distance(t.center);
+        return t.radius - t_depth <= limit;
+      };
+      bool moved = false;
+      float step = options.first_step;
+      Sphere moves[kMoves];
+      double gains[kMoves];
+      for (uint32_t level = 0; level < options.steps; ++level, step *= 0.5f) {
+        for (uint32_t m = 0; m < options.moves_per_step; ++m) {
+          // Centre steps with the radius held, grown or shrunk by the step (the far or near
+          // side held), and radius steps alone.
+          float widest = s.radius;
+          for (int move = 0; move < kMoves; ++move) {
+            const int axis = move / 6, grow = move % 6 / 2 - 1;
+            const float sign = move % 2 ? -1.0f : 1.0f;
+            Sphere& t = moves[move];
+            t = s;
+            if (axis < 3) {
+              t.center[axis] += sign * step;
+              t.radius += float(grow) * step;
+            } else {
+              t.radius += sign * step;
+            }
+            widest = std::max(widest, t.radius + glm::distance(s.center, t.center));
+          }
+          gather(widest);
+          Sphere best = s;
+          double best_gain = 0.0;
+          float best_depth = depth;
+          // The score first: most moves gain nothing, and only a better one needs the
+          // distance query of the allowed test.
+          score_moves(moves, gains);
+          for (int move = 0; move < kMoves; ++move) {
+            const Sphere& t = moves[move];
+            if (!(t.radius > 0.0f)) continue;
+            const double gain = gains[move];
+            if (!(gain > best_gain)) continue;
+            float t_depth = 0.0f;
+            if (!allowed(t, t_depth)) continue;
+            best = t;
+            best_gain = gain;
+            best_depth = t_depth;
+          }
+          if (!(best_gain > 0.0)) break;
+          // Take the move: update the counts.
+          const float reach = std::max(s.radius, best.radius + glm::distance(s.center, best.center));
+          grid.visit(s.center, reach + eps, [&](uint32_t i, const glm::vec3& p) {
+            cover[i] += uint32_t(gap_of(p, best) <= eps);
+            cover[i] -= uint32_t(gap_of(p, s) <= eps);
+          });
+          shell_grid.visit(s.center, reach, [&](uint32_t q, const glm::vec3& p) {
+            inside[q] += uint32_t(gap_of(p, best) < 0.0f);
+            inside[q] -= uint32_t(gap_of(p, s) < 0.0f);
+          });
+          s = best;
+          depth = best_depth;
+          moved = true;
+        }
       }
+      was_moved[k] |= moved ? 1 : 0;
     }
-    was_moved[k] |= moved ? 1 : 0;
   }
   stats.moved = uint32_t(std::count(was_moved.begin(), was_moved.end(), 1));
   // Defining points a moved sphere left outside leave its definition (as trimming does; a

@@ -534,9 +534,9 @@ Status SphereCollider::set_coherence(float skin) {
   return {};
 }
 
-bool SphereCollider::list_holds(std::span<const Sphere> spheres, float half_margin) const {
-  if (!list_valid_ || half_margin != list_half_margin_) return false;
-  if (spheres.empty()) return true;
+SphereCollider::ListCheck SphereCollider::check_list(std::span<const Sphere> spheres, float half_margin) const {
+  if (!list_valid_ || half_margin != list_half_margin_) return ListCheck::kBroken;
+  if (spheres.empty()) return ListCheck::kSame;
   // One pass: validity as in gather, and per lane the range of the displacements (x, y, z, r).
   const float* in = &spheres.data()->center.x;
   const float* ref = list_spheres_.data();
@@ -549,7 +549,8 @@ bool SphereCollider::list_holds(std::span<const Sphere> spheres, float half_marg
     lo = min4(lo, d);
     hi = max4(hi, d);
   }
-  if (mask4(nonfinite == 0.0f) != 15u || !(smallest[3] >= 0.0f)) return false;  // gather reports it
+  if (mask4(nonfinite == 0.0f) != 15u || !(smallest[3] >= 0.0f)) return ListCheck::kBroken;  // gather reports it
+  if (mask4(lo == 0.0f) == 15u && mask4(hi == 0.0f) == 15u) return ListCheck::kSame;
   // Shifted by the midpoint of the centre ranges, every centre moved by at most half the range
   // vector, so a pair's distance changed by at most its length; each reach grew by at most the
   // largest radius growth. The slack covers this frame's rounding at coordinates up to the
@@ -557,7 +558,7 @@ bool SphereCollider::list_holds(std::span<const Sphere> spheres, float half_marg
   const F4 w = hi - lo, big = max4(abs4(lo), abs4(hi));
   const float shift = std::max({big[0], big[1], big[2], big[3]});
   const float moved = 0.5f * std::sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2]) + std::max(hi[3], 0.0f);
-  return moved + kSlack * (list_extent_ + shift) <= 0.999f * skin_;
+  return moved + kSlack * (list_extent_ + shift) <= 0.999f * skin_ ? ListCheck::kMoved : ListCheck::kBroken;
 }
 
 Status SphereCollider::build_list(std::span<const Sphere> spheres, float half_margin) {
@@ -570,9 +571,9 @@ Status SphereCollider::build_list(std::span<const Sphere> spheres, float half_ma
   const float extent = std::max({big[0], big[1], big[2]}) + big[3] + max_abs_offset_ + half_margin;
   const float pad = skin_ + kSlack * (4.0f * extent + skin_);
   if (Status s = gather(spheres, half_margin + pad); !s) return s;
-  ++builds_;
   Sink sink{spheres, {}, ContactMode::kAll};
   if (!sweep_pairs<true>(sink)) return {};  // no room: this query runs from scratch
+  ++builds_;
   list_valid_ = true;
   list_half_margin_ = half_margin;
   list_extent_ = extent;
@@ -590,19 +591,22 @@ Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spher
   const float half_margin = 0.5f * query.margin;
   bool listed = false;
   if (skin_ > 0.0f && broad_phase_ != BroadPhase::kAllPairs) {
-    if (list_holds(spheres, half_margin)) {
-      ++list_uses_;
+    const ListCheck check = check_list(spheres, half_margin);
+    if (check != ListCheck::kBroken) {
+      if (check == ListCheck::kMoved) ++list_uses_;  // a repeat of the build's frame is no use
       listed = true;
     } else {
-      // A list that served no query but its own build costs more than it saves: the next
+      // A list that served no later frame, or found no room, costs more than it saves: the next
       // builds wait 1, 2, 4, then 8 queries (from scratch) until a list serves again.
+      const auto back_off = [this] {
+        wait_ = backoff_;
+        backoff_ = std::min(2 * backoff_, kMaxBackoff);
+      };
       if (list_valid_) {
-        if (list_uses_ == 0) {
-          wait_ = backoff_;
-          backoff_ = std::min(2 * backoff_, kMaxBackoff);
-        } else {
+        if (list_uses_ == 0)
+          back_off();
+        else
           backoff_ = 1;
-        }
       }
       list_valid_ = false;
       if (wait_ > 0) {
@@ -611,6 +615,7 @@ Result<ContactCounts> SphereCollider::collide_self(std::span<const Sphere> spher
         if (Status s = build_list(spheres, half_margin); !s) return Error{s.message()};
         list_uses_ = 0;
         listed = list_valid_;
+        if (!listed) back_off();
       }
     }
   }

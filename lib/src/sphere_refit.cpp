@@ -172,6 +172,9 @@ void evaluate_points(const SphereBinding& binding, std::span<const glm::vec3> sk
     return Error{"refit: state buffers too small (use RefitBuffers(binding))"};
   if (out.size() < spheres)
     return Error{"refit: out holds " + std::to_string(out.size()) + " spheres, need " + std::to_string(spheres)};
+  if (binding.frames.size() != spheres)
+    return Error{"refit: binding.frames holds " + std::to_string(binding.frames.size()) + " entries for " +
+                 std::to_string(spheres) + " spheres"};
   evaluate_points(binding, skinned, state.points);
   for (uint32_t k = 0; k < spheres; ++k) {
     const auto points = std::span<const glm::vec3>(state.points).subspan(binding.first_point(k), binding.point_count(k));

@@ -95,6 +95,13 @@ Result<PoseAwareFit> fit_character_in_poses(const Character& character, const Ch
   for (size_t i = 0; i < pose_options.torso_candidates.size(); ++i) {
     CharacterFitOptions o = options;
     std::tie(o.torso_per_level, o.body.rays) = pose_options.torso_candidates[i];
+    // The rays are every region's: a candidate the limbs' p does not divide is no candidate.
+    if (o.limb_per_level == 0 || o.body.rays % o.limb_per_level != 0) continue;
+    // One bar over every candidate: this fit reports within its share.
+    if (options.body.progress) {
+      const double share = 1.0 / double(pose_options.torso_candidates.size());
+      o.body.progress = [&options, share, i](double done) { options.body.progress(share * (double(i) + done)); };
+    }
     auto fit = fit_character(character, o);
     if (!fit)
       return Error{"pose-aware fit: candidate torso=" + std::to_string(o.torso_per_level) + " rays " +
@@ -103,12 +110,15 @@ Result<PoseAwareFit> fit_character_in_poses(const Character& character, const Ch
     if (!c) return c.error();
     c.value().torso_per_level = o.torso_per_level;
     c.value().rays = o.body.rays;
-    out.candidates.push_back(c.value());
-    if (i == 0 || better(c.value(), out.candidates[out.chosen])) {
-      out.chosen = uint32_t(i);
+    if (out.candidates.empty() || better(c.value(), out.candidates[out.chosen])) {
+      out.chosen = uint32_t(out.candidates.size());
       out.fit = std::move(fit).value();
     }
+    out.candidates.push_back(c.value());
   }
+  if (out.candidates.empty())
+    return Error{"pose-aware fit: no candidate's rays are divisible by the limbs' " +
+                 std::to_string(options.limb_per_level) + " spheres per level"};
   return out;
 }
 

@@ -14,8 +14,8 @@ Result<RigInstance> RigInstance::create(const SphereRig& rig, const RigOptions& 
   if (Status s = validate_rig(rig); !s) return Error{s.message()};
   if (!(options.margin >= 0.0f) || !std::isfinite(options.margin))
     return Error{"rig instance: margin must be finite and >= 0"};
-  if (!(options.coherence >= 0.0f) || !std::isfinite(options.coherence))
-    return Error{"rig instance: coherence must be finite and >= 0"};
+  if (!(options.coherence >= 0.0f && options.coherence <= 1.0f))
+    return Error{"rig instance: coherence must be in [0, 1] (a fraction of the diagonal)"};
   auto include = parse_region_pairs(options.include, rig.region_names);
   if (!include) return Error{"rig instance: include: " + include.error().message};
   auto exclude = parse_region_pairs(options.exclude, rig.region_names);

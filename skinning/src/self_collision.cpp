@@ -77,6 +77,8 @@ Result<SelfCollision> SelfCollision::create(const Character& character, const Re
     return Error{"self collision: the rest-pose mesh has no extent"};
   out.threshold_ = options.threshold * out.diagonal_;
   out.margin_ = options.margin * out.diagonal_;
+  if (!(options.coherence >= 0.0f && options.coherence <= 1.0f))
+    return Error{"self collision: coherence " + std::to_string(options.coherence) + " must be in [0, 1] (a fraction of D)"};
   if (Status s = out.collider_.set_coherence(options.coherence * out.diagonal_); !s)
     return Error{"self collision: " + s.message()};
   // Welding on the bind mesh: vertices split in the file are bit-identical there.

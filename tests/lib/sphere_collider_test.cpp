@@ -960,18 +960,39 @@ TEST(SphereCollider, CoherentQueriesEqualQueriesFromScratchOnRandomMotion) {
 
 // Spheres that all overlap need more room than the list keeps: the query runs from scratch,
 // with the same results; a skin is checked.
+// Motion far beyond the skin breaks every list: the builds back off (1, 2, 4, 8 queries) even
+// when each frame is queried twice, since a repeat of the build's frame serves nothing.
+TEST(SphereCollider, CoherenceBacksOffWhenNoListSurvivesAFrameEvenWithTwoQueriesAFrame) {
+  SphereLayout l = random_layout(60, Spread::kUniform, 17);
+  SphereCollider scratch = make_collider(l), coherent = make_collider(l);
+  ASSERT_TRUE(coherent.set_coherence(0.001f).ok());
+  Random rng(23);
+  const int frames = 20;
+  for (int frame = 0; frame < frames; ++frame) {
+    for (Sphere& s : l.spheres)
+      s.center += glm::vec3(float(rng.uniform()) - 0.5f, float(rng.uniform()) - 0.5f, float(rng.uniform()) - 0.5f);
+    for (const ContactQuery& q : {ContactQuery{}, ContactQuery{.mode = ContactMode::kDeepestPerRegionPair}})
+      expect_same(query_all(coherent, l.spheres, q, coherent.contact_bound(), coherent.region_pair_bound()),
+                  query_all(scratch, l.spheres, q, scratch.contact_bound(), scratch.region_pair_bound()),
+                  "frame " + std::to_string(frame));
+  }
+  // Waits of 1, 2, 4, 8, 8 queries between builds: 6 builds in the 40 queries (on frames 0, 1, 3,
+  // 6, 11 and 16); counting the repeat as a use would build on every frame.
+  EXPECT_EQ(coherent.coherence_builds(), 6u);
+}
+
 TEST(SphereCollider, CoherenceFallsBackWhenTheListHasNoRoom) {
   SphereLayout l = random_layout(200, Spread::kCoincident, 9);
   SphereCollider scratch = make_collider(l), coherent = make_collider(l);
   ASSERT_TRUE(coherent.set_coherence(0.01f).ok());
   ASSERT_GT(coherent.contact_bound(), 64u + 32u * 200u);  // more candidate pairs than room
-  for (int frame = 0; frame < 3; ++frame) {
+  for (int frame = 0; frame < 6; ++frame) {
     for (Sphere& s : l.spheres) s.center.x += 0.001f;
     expect_same(query_all(coherent, l.spheres, {}, coherent.contact_bound(), coherent.region_pair_bound()),
                 query_all(scratch, l.spheres, {}, scratch.contact_bound(), scratch.region_pair_bound()),
                 "frame " + std::to_string(frame));
   }
-  EXPECT_EQ(coherent.coherence_builds(), 3u);  // tried every frame, never kept
+  EXPECT_EQ(coherent.coherence_builds(), 0u);  // tried on frames 0, 2 and 5 (backing off), never kept
   for (float bad : {-0.1f, std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN()})
     EXPECT_FALSE(coherent.set_coherence(bad).ok()) << bad;
   EXPECT_FLOAT_EQ(coherent.coherence(), 0.01f);

@@ -309,7 +309,7 @@ TEST(RigInstance, RejectsBadOptions) {
   auto r = RigInstance::create(f.rig, options);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("margin"), std::string::npos);
-  for (float coherence : {-0.01f, std::nanf(""), INFINITY}) {
+  for (float coherence : {-0.01f, 1.5f, std::nanf(""), INFINITY}) {
     options = {};
     options.coherence = coherence;
     r = RigInstance::create(f.rig, options);

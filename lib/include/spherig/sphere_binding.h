@@ -42,8 +42,9 @@ enum class CentreRule : uint8_t {
 enum class OffsetFrame : uint8_t {
   kTriangle = 0,  // the corners of the mesh triangle under the first point (one triangle: it
                   // turns with whatever joint mix skins those three vertices)
-  kPoints = 1,    // the sphere's points 0, 1, 2 (the first and two spread by farthest-point
-                  // sampling): the frame spans the sphere, not one triangle of it
+  kPoints = 1,    // the sphere's points 0, 1, 2: with a point limit, the first and the two that
+                  // farthest-point sampling adds first, so the frame spans the sphere, not one
+                  // triangle of it; with every contact kept (limit 0), three neighbours of the ring
 };
 
 // Flat arrays (SoA). Spheres keep the SphereSet's order; their points are consecutive.
@@ -63,9 +64,9 @@ struct SphereBinding {
   std::vector<uint32_t> sphere_offsets;  // sphere k owns points [offsets[k], offsets[k+1])
   std::vector<CentreRule> rules;
   std::vector<OffsetFrame> frames;        // kPoints only for spheres with >= 3 points
-  std::vector<glm::vec3> centre_offsets;  // remainder added to the rule's centre, in the first point's triangle frame
-                                          // (rounding, or the part of an M1-A centre outside
-                                          // the points' affine hull)
+  std::vector<glm::vec3> centre_offsets;  // remainder added to the rule's centre, in the sphere's
+                                          // frames[k] (rounding, or the part of an M1-A centre
+                                          // outside the points' affine hull)
   std::vector<glm::vec3> centre_residuals;  // bind-space rounding remainder added last (does not
                                           // turn; ~1 ulp): ulps of a turned offset cannot hit
                                           // every float centre exactly (coordinates near 0)
@@ -85,8 +86,8 @@ struct SphereBinding {
 // Which of a sphere's defining points the binding keeps. A frame costs in proportion to the
 // bound vertices, so the default binds a few well-spread points per sphere instead of all of
 // them (a level ring has ~50 contacts, a gap sphere up to 16 covered samples): the first kept
-// point is the contact whose triangle gives the offset frame (a gap sphere's touched sample;
-// else the contact farthest from the rest centre), the others are added by farthest-point
+// point is the contact whose triangle gives the kTriangle offset frame (a gap sphere's touched
+// sample; else the contact farthest from the rest centre), the others are added by farthest-point
 // sampling. The rest sphere is still reproduced at the bind pose (the margin holds what the
 // left-out points needed there); under deformation only the kept points are guaranteed inside.
 struct BindOptions {

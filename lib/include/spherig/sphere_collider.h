@@ -185,7 +185,7 @@ class SphereCollider {
   const float* frame_rows(uint32_t f, const Sink& sink);
   // Validates spheres and gathers them by region into packed_ (reach: r + offset + reach_pad)
   // and the region boxes; an error names the first bad sphere.
-  Status gather(std::span<const Sphere> spheres, float reach_pad);
+  inline Status gather(std::span<const Sphere> spheres, float reach_pad);  // defined in the .cpp, its only user
   // Sweeps the region pairs whose boxes overlap (kRegionBoxes) or all of them (kAllowedPairs),
   // in slot order; false when sweep stopped.
   template <bool kCollect>
@@ -195,8 +195,10 @@ class SphereCollider {
   // (kCollect: appends the pairs that pass to list_ instead; false when it is full).
   template <bool kCollect>
   bool sweep(uint32_t slot, bool cull, Sink& sink);
-  // Coherence: true when spheres are valid and within the skin of the list's (set_coherence).
-  bool list_holds(std::span<const Sphere> spheres, float half_margin) const;
+  // Coherence: whether the list answers for spheres: kBroken (moved beyond the skin, invalid
+  // spheres, no list), kSame (the list's own spheres: a second query of its frame), kMoved.
+  enum class ListCheck : uint8_t { kBroken, kSame, kMoved };
+  ListCheck check_list(std::span<const Sphere> spheres, float half_margin) const;
   // Coherence: builds list_ from spheres (validating them); list_valid_ says whether it fit.
   Status build_list(std::span<const Sphere> spheres, float half_margin);
   // One sphere contact a < b of `slot`: its pair's tally and, unless only the deepest per pair

@@ -1,6 +1,6 @@
 // Pose-aware choice of a character's fit (beyond the paper; docs/refit.md "Session 7"). The fit
 // stays in the bind pose, but when the character has clips a few candidate settings of the
-// torso (spheres per level p and rays per disk) are each fitted, bound with the default
+// torso (spheres per level p, and rays per disk, which are every region's) are each fitted, bound with the default
 // binding, refitted closed-form on frames sampled evenly over every clip and measured there
 // (METRICS.md coverage(0.5 %) and Hausdorff, fewer surface samples); the candidate that meets
 // most of issue 5's play goals on those frames (worst coverage >= 99 % and >= rest - 0.5, worst
@@ -22,8 +22,9 @@
 namespace spherig {
 
 struct PoseAwareFitOptions {
-  // (torso spheres per level, rays per disk); p must divide the rays. The first is the
-  // default fit's, so a tie keeps it.
+  // (torso spheres per level, rays per disk of every region); p must divide the rays, and a
+  // candidate whose rays the limbs' p does not divide is skipped. The first is the default
+  // fit's, so a tie keeps it.
   std::vector<std::pair<uint32_t, uint32_t>> torso_candidates = {{2, 80}, {3, 81}, {4, 80}, {5, 80}};
   uint32_t frames_per_clip = 16;    // sampled evenly over each clip, both ends included (>= 2)
   uint32_t surface_samples = 20000;  // per measured frame (METRICS.md uses 100,000 for reports)
@@ -40,7 +41,7 @@ struct PoseAwareCandidate {
 
 struct PoseAwareFit {
   CharacterFit fit;                           // the chosen candidate's
-  std::vector<PoseAwareCandidate> candidates;  // in the options' order (empty: no clips)
+  std::vector<PoseAwareCandidate> candidates;  // in the options' order, skipped ones left out (empty: no clips)
   uint32_t chosen = 0;
 };
 

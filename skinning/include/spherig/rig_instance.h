@@ -50,7 +50,7 @@ struct RigOptions {
   ContactMode contacts = ContactMode::kDeepestPerRegionPair;  // sphere_collider.h; as SelfCollision
   float margin = 0.0f;                     // contact margin, fraction of rig.diagonal (>= 0)
   bool offsets = true;                     // apply rig.contact_offsets (false: contact iff overlap)
-  // Skin of the sphere query's candidate list kept between frames, fraction of rig.diagonal (>= 0;
+  // Skin of the sphere query's candidate list kept between frames, fraction of rig.diagonal ([0, 1];
   // SphereCollider::set_coherence: same contacts, faster when frames come in order); 0: off.
   float coherence = 0.0f;
   uint32_t hops = kDefaultFilterHops;      // region pairs within this many tree edges are not tested
@@ -63,8 +63,9 @@ struct RigOptions {
 class alignas(64) RigInstance {
  public:
   // Sizes every buffer for `rig`; joint_matrices() starts as identities (the bind pose).
-  // Errors: an invalid rig (validate_rig), a negative or non-finite margin or coherence, an
-  // unknown region name in include/exclude, and those of CollisionFilter / SphereCollider creation.
+  // Errors: an invalid rig (validate_rig), a negative or non-finite margin, a coherence outside
+  // [0, 1], an unknown region name in include/exclude, and those of CollisionFilter /
+  // SphereCollider creation.
   static Result<RigInstance> create(const SphereRig& rig, const RigOptions& options = {});
   RigInstance(RigInstance&&) noexcept = default;
   RigInstance& operator=(RigInstance&&) noexcept = default;

@@ -67,7 +67,7 @@ struct SelfCollisionOptions {
   std::vector<std::string> exclude;    // "a:b" region names, never tested
   float margin = 0.0f;                 // sphere contact margin as a fraction of D (>= 0)
   float threshold = kExactContactThreshold;  // exact τ as a fraction of D (>= 0)
-  // Sphere queries: the skin of the collider's candidate list as a fraction of D (>= 0;
+  // Sphere queries: the skin of the collider's candidate list as a fraction of D (in [0, 1];
   // SphereCollider::set_coherence; same contacts), for frames queried in order; 0: off.
   float coherence = 0.0f;
 };
@@ -90,8 +90,8 @@ class SelfCollision {
   // regions.regions; triangle_region has one entry per bind-mesh triangle); sphere_region and
   // sphere_joint give each sphere's region and skeleton node (same length, the sphere order of
   // every later query). Errors: size mismatches, a region id out of range, an unknown name or a
-  // bad pair in include/exclude, a negative or non-finite margin/threshold/coherence, and those of
-  // CollisionFilter / SphereCollider / ExactContactQuery creation.
+  // bad pair in include/exclude, a negative or non-finite margin/threshold, a coherence outside
+  // [0, 1], and those of CollisionFilter / SphereCollider / ExactContactQuery creation.
   static Result<SelfCollision> create(const Character& character, const RegionMap& regions,
                                       std::span<const uint32_t> triangle_region,
                                       std::span<const uint32_t> sphere_region, std::span<const uint32_t> sphere_joint,
