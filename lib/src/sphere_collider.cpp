@@ -164,34 +164,31 @@ void inverse_columns(const glm::mat4& m, float* out) {
   return det < 0.0f ? -w : det > 0.0f ? w : glm::vec3(0.0f);
 }
 
-// direction_sector's body, forced inline into the pair test: quadrant (signs of x, y), half
-// (sign of z), 4 wedges of |y| / |x| at 1/2, 1 and 2, 4 bands of (|x| + |y|) / |v|₁ at 1/4, 1/2
-// and 3/4, by sums and compares (a doubling is exact or overflows the right way). s and l1 are
-// bin_of's, to the bit, so the zero and non-finite directions (bin 0) get the last sector; so
-// does a negative x or y whose quotient may be -0, which the lower half's fold sends across.
+// direction_sector's body, forced inline into the pair test. l1 is bin_of's, to the bit, so the
+// zero and non-finite directions (bin 0) get sector 16; so does a negative x or y whose quotient
+// may be -0, which the fold of the lower half sends to the positive side.
 [[gnu::always_inline]] inline uint32_t sector_of(const glm::vec3& w) {
-  const float ax = std::abs(w.x), ay = std::abs(w.y), az = std::abs(w.z);
-  const float s = ax + ay, l1 = s + az, tiny = l1 * 0x1p-100f;
+  const float l1 = std::abs(w.x) + std::abs(w.y) + std::abs(w.z);
+  const float tiny = l1 * 0x1p-100f;
   if (!(l1 > 0.0f) || !(l1 <= FLT_MAX) || (w.x < 0.0f && !(w.x < -tiny)) || (w.y < 0.0f && !(w.y < -tiny)))
-    return kDirectionSectors - 1;
-  const uint32_t wedge = uint32_t(ay + ay >= ax) + uint32_t(ay >= ax) + uint32_t(ay >= ax + ax);
-  const uint32_t band = uint32_t(s + s + s >= az) + uint32_t(s >= az) + uint32_t(s >= 3.0f * az);
-  return (w.x < 0.0f ? 0u : 1u) + (w.y < 0.0f ? 0u : 2u) + (w.z < 0.0f ? 4u : 0u) + 8u * wedge + 32u * band;
+    return 16;
+  return (w.x < 0.0f ? 0u : 1u) + (w.y < 0.0f ? 0u : 2u) + (w.z < 0.0f ? 4u : 0u) +
+         (std::abs(w.x) >= std::abs(w.y) ? 8u : 0u);
 }
 
-// Whether the box [lo, hi] of the map and the convex polygon p come within eps of each other
-// (separating axes: the box's two, the polygon's edge normals, unit length).
-bool near_polygon(glm::vec2 lo, glm::vec2 hi, std::span<const glm::vec2> p, float eps) {
+// Whether the box [lo, hi] of the map and triangle t come within eps of each other (separating
+// axes: the box's two, the triangle's three edge normals, unit length).
+bool near_triangle(glm::vec2 lo, glm::vec2 hi, const std::array<glm::vec2, 3>& t, float eps) {
   const glm::vec2 corners[4] = {lo, {hi.x, lo.y}, {lo.x, hi.y}, hi};
-  std::vector<glm::vec2> axes = {glm::vec2(1, 0), glm::vec2(0, 1)};
-  for (size_t e = 0; e < p.size(); ++e) {
-    const glm::vec2 d = p[(e + 1) % p.size()] - p[e];
-    if (d != glm::vec2(0.0f)) axes.push_back(glm::normalize(glm::vec2(-d.y, d.x)));
+  std::array<glm::vec2, 5> axes = {glm::vec2(1, 0), glm::vec2(0, 1)};
+  for (int e = 0; e < 3; ++e) {
+    const glm::vec2 d = t[(e + 1) % 3] - t[e];
+    axes[2 + e] = glm::normalize(glm::vec2(-d.y, d.x));
   }
   for (const glm::vec2& n : axes) {
     float b0 = INFINITY, b1 = -INFINITY, t0 = INFINITY, t1 = -INFINITY;
     for (const glm::vec2& c : corners) b0 = std::min(b0, glm::dot(n, c)), b1 = std::max(b1, glm::dot(n, c));
-    for (const glm::vec2& c : p) t0 = std::min(t0, glm::dot(n, c)), t1 = std::max(t1, glm::dot(n, c));
+    for (const glm::vec2& c : t) t0 = std::min(t0, glm::dot(n, c)), t1 = std::max(t1, glm::dot(n, c));
     if (b1 + eps < t0 || t1 + eps < b0) return false;
   }
   return true;
@@ -203,28 +200,20 @@ uint32_t direction_sector(const glm::vec3& v) { return sector_of(v); }
 
 std::array<float, kDirectionSectors> sector_bounds(std::span<const float> bins, uint32_t grid) {
   std::array<float, kDirectionSectors> out;
-  out[kDirectionSectors - 1] = *std::max_element(bins.begin(), bins.end());
-  // A sector's part of the map in its quadrant's |map coordinates| (a, b) ∈ [0, 1]²: with the
-  // exact quotients (x', y') = (|x|, |y|) / |v|₁, its wedge and band cut a convex quadrilateral
-  // of (x', y'), the point itself in the upper half (z >= 0), folded to (1 − y', 1 − x') in the
-  // lower. A direction of the sector maps into it exactly, and the rounding of the sector's
-  // compares and of direction_bin (a few ulps of the map's [-1, 1]) moves it by far less than
-  // eps, so a bin whose square comes within eps of it holds every direction the sector can
+  out[16] = *std::max_element(bins.begin(), bins.end());
+  // Sector s's triangle in the quadrant's |map coordinates| (a, b) ∈ [0, 1]²: the upper half
+  // (z >= 0) below a + b = 1, the lower half (folded) above it; |x| >= |y| below a = b (the fold
+  // swaps and mirrors: 1 − |y|, 1 − |x|). A direction of the sector maps into it exactly, and
+  // direction_bin's rounding (a few ulps of the map's [-1, 1]) moves it by far less than eps, so
+  // a bin whose square comes within eps of the triangle holds every direction the sector can
   // give. A bin's column is >= grid / 2 exactly when x >= 0 (the quotient is >= 0, folded or
   // not; monotonic rounding), <= grid / 2 when x < 0; rows likewise with y.
   const float eps = 1e-3f;
-  const float slopes[5] = {0.0f, 0.5f, 1.0f, 2.0f, INFINITY}, cuts[5] = {0.0f, 0.25f, 0.5f, 0.75f, 1.0f};
-  const auto vertex = [](float k, float t, bool lower) {
-    const glm::vec2 q = std::isinf(k) ? glm::vec2(0.0f, t) : glm::vec2(t / (1.0f + k), k * t / (1.0f + k));
-    return lower ? glm::vec2(1.0f - q.y, 1.0f - q.x) : q;
-  };
   const uint32_t half = grid / 2;
-  for (uint32_t s = 0; s + 1 < kDirectionSectors; ++s) {
-    const bool px = s & 1, py = s & 2, lower = s & 4;
-    const uint32_t wedge = (s / 8) % 4, band = s / 32;
-    const glm::vec2 poly[4] = {vertex(slopes[wedge], cuts[band], lower), vertex(slopes[wedge + 1], cuts[band], lower),
-                               vertex(slopes[wedge + 1], cuts[band + 1], lower),
-                               vertex(slopes[wedge], cuts[band + 1], lower)};
+  for (uint32_t s = 0; s < 16; ++s) {
+    const bool px = s & 1, py = s & 2, lower = s & 4, xmajor = s & 8;
+    const glm::vec2 apex = lower ? glm::vec2(1, 1) : glm::vec2(0, 0);
+    const std::array<glm::vec2, 3> t = {apex, xmajor ? glm::vec2(1, 0) : glm::vec2(0, 1), glm::vec2(0.5f, 0.5f)};
     float m = -INFINITY;
     for (uint32_t r = 0; r < grid; ++r)
       for (uint32_t c = 0; c < grid; ++c) {
@@ -233,12 +222,16 @@ std::array<float, kDirectionSectors> sector_bounds(std::span<const float> bins, 
         const float x0 = 2.0f * float(c) / float(grid) - 1.0f, x1 = 2.0f * float(c + 1) / float(grid) - 1.0f;
         const float y0 = 2.0f * float(r) / float(grid) - 1.0f, y1 = 2.0f * float(r + 1) / float(grid) - 1.0f;
         const glm::vec2 lo(px ? x0 : -x1, py ? y0 : -y1), hi(px ? x1 : -x0, py ? y1 : -y0);
-        if (near_polygon(lo, hi, poly, eps)) m = std::max(m, bins[r * grid + c]);
+        if (near_triangle(lo, hi, t, eps)) m = std::max(m, bins[r * grid + c]);
       }
     out[s] = m;
   }
   return out;
 }
+
+namespace {
+
+}  // namespace
 
 glm::vec3 to_frame(const glm::mat4& m, const glm::vec3& v) {
   float rows[10];

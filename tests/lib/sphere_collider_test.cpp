@@ -645,15 +645,6 @@ TEST(DirectionSectors, BoundsHoldEveryBinTheSectorCanGive) {
             directions.push_back({sx * x, sy * y, z});
             directions.push_back({sy * y, sx * x, z});
           }
-  // The wedges' and bands' edges: |y| / |x| = 1/2, 2; (|x| + |y|) / |z| = 1/3, 1, 3.
-  for (float y : {0.5f, 2.0f})
-    for (float zs : {1.0f / 3.0f, 1.0f, 3.0f})
-      for (float z : {(1.0f + y) / zs, std::nextafter((1.0f + y) / zs, 0.0f), std::nextafter((1.0f + y) / zs, 9.0f)})
-        for (float sz : {1.0f, -1.0f})
-          for (float yy : {y, std::nextafter(y, 0.0f), std::nextafter(y, 9.0f)}) {
-            directions.push_back({1.0f, yy, sz * z});
-            directions.push_back({-yy, 1.0f, sz * z});
-          }
   for (int k = 0; k < 20000; ++k) {
     const glm::vec3 d{rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5};
     directions.push_back(d * float(std::pow(10.0, 8.0 * rng.uniform() - 4.0)));
@@ -674,17 +665,17 @@ TEST(DirectionSectors, BoundsHoldEveryBinTheSectorCanGive) {
       std::vector<float> bins(grid * grid);
       for (float& o : bins) o = float(rng.uniform() - 0.5);
       const std::array<float, kDirectionSectors> bound = sector_bounds(bins, grid);
-      EXPECT_EQ(bound[kDirectionSectors - 1], *std::max_element(bins.begin(), bins.end()));
+      EXPECT_EQ(bound[16], *std::max_element(bins.begin(), bins.end()));
       for (const glm::vec3& d : all) {
         const uint32_t s = direction_sector(d);
         ASSERT_LT(s, kDirectionSectors);
         EXPECT_GE(bound[s], bins[direction_bin(d, grid)])
             << "grid " << grid << " sector " << s << " direction " << d.x << " " << d.y << " " << d.z;
       }
-      for (uint32_t s = 0; s + 1 < kDirectionSectors; ++s) tighter += grid == 16 && bound[s] < bound[kDirectionSectors - 1];
+      for (uint32_t s = 0; s < 16; ++s) tighter += grid == 16 && bound[s] < bound[16];
     }
   }
-  EXPECT_GT(tighter, 3u * (kDirectionSectors - 1) / 2);  // on the finest grid most sectors see only part of the bins
+  EXPECT_GT(tighter, 3u * 12u);  // on the finest grid most sectors see only part of the bins
 }
 
 // Per sphere: `value` in the bin of direction `local` of its frame.

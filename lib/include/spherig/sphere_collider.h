@@ -67,10 +67,10 @@ glm::vec3 bin_direction(uint32_t bin, uint32_t grid, float u, float v);
 // cofactors, no division); 0 when that part is singular (or not finite).
 glm::vec3 to_frame(const glm::mat4& m, const glm::vec3& v);
 // Sectors of directions told apart without a division (the pair test's bound before the bins):
-// 128 parts of the octahedral map, by the signs of x, y, z, 4 wedges of |y| / |x| and 4 bands
-// of (|x| + |y|) / |v|₁, then one (any bin) for the zero or a non-finite v and for a negative x
-// or y so small against |v|₁ that direction_bin's fold may move it across an axis.
-inline constexpr uint32_t kDirectionSectors = 129;
+// 16 triangles of the octahedral map, by the signs of x, y, z and |x| >= |y|, then 16 (any bin)
+// for the zero or a non-finite v and for a negative x or y so small against |v|₁ that
+// direction_bin's fold may move it across an axis.
+inline constexpr uint32_t kDirectionSectors = 17;
 uint32_t direction_sector(const glm::vec3& v);
 // Per sector, the largest of one sphere's grid² bin offsets `bins` over every bin that
 // direction_bin can give a direction of that sector (rounding included); grid in
