@@ -10,7 +10,6 @@
 
 #include <glm/common.hpp>
 #include <glm/geometric.hpp>
-#include <glm/vec2.hpp>
 #include <glm/vector_relational.hpp>
 #if defined(__SSE__)
 #include <xmmintrin.h>
@@ -164,72 +163,15 @@ void inverse_columns(const glm::mat4& m, float* out) {
   return det < 0.0f ? -w : det > 0.0f ? w : glm::vec3(0.0f);
 }
 
-// direction_sector's body, forced inline into the pair test. l1 is bin_of's, to the bit, so the
-// zero and non-finite directions (bin 0) get sector 16; so does a negative x or y whose quotient
-// may be -0, which the fold of the lower half sends to the positive side.
-[[gnu::always_inline]] inline uint32_t sector_of(const glm::vec3& w) {
-  const float l1 = std::abs(w.x) + std::abs(w.y) + std::abs(w.z);
-  const float tiny = l1 * 0x1p-100f;
-  if (!(l1 > 0.0f) || !(l1 <= FLT_MAX) || (w.x < 0.0f && !(w.x < -tiny)) || (w.y < 0.0f && !(w.y < -tiny)))
-    return 16;
-  return (w.x < 0.0f ? 0u : 1u) + (w.y < 0.0f ? 0u : 2u) + (w.z < 0.0f ? 4u : 0u) +
-         (std::abs(w.x) >= std::abs(w.y) ? 8u : 0u);
+// Which of a sphere's 5 offset bounds holds the bin of frame direction w: 0 to 3 by the signs
+// of x and y (1: x >= 0, 2: y >= 0), the quadrant of the octahedral square whose bins it can
+// fall in; 4 (all bins) when a negative x or y is so small against |w|₁ that direction_bin's
+// quotient may be -0, which the fold of the lower half sends to the positive side.
+[[gnu::always_inline]] inline uint32_t quadrant(const glm::vec3& w) {
+  const float tiny = (std::abs(w.x) + std::abs(w.y) + std::abs(w.z)) * 0x1p-100f;
+  if ((w.x < 0.0f && !(w.x < -tiny)) || (w.y < 0.0f && !(w.y < -tiny))) return 4;
+  return (w.x < 0.0f ? 0u : 1u) + (w.y < 0.0f ? 0u : 2u);
 }
-
-// Whether the box [lo, hi] of the map and triangle t come within eps of each other (separating
-// axes: the box's two, the triangle's three edge normals, unit length).
-bool near_triangle(glm::vec2 lo, glm::vec2 hi, const std::array<glm::vec2, 3>& t, float eps) {
-  const glm::vec2 corners[4] = {lo, {hi.x, lo.y}, {lo.x, hi.y}, hi};
-  std::array<glm::vec2, 5> axes = {glm::vec2(1, 0), glm::vec2(0, 1)};
-  for (int e = 0; e < 3; ++e) {
-    const glm::vec2 d = t[(e + 1) % 3] - t[e];
-    axes[2 + e] = glm::normalize(glm::vec2(-d.y, d.x));
-  }
-  for (const glm::vec2& n : axes) {
-    float b0 = INFINITY, b1 = -INFINITY, t0 = INFINITY, t1 = -INFINITY;
-    for (const glm::vec2& c : corners) b0 = std::min(b0, glm::dot(n, c)), b1 = std::max(b1, glm::dot(n, c));
-    for (const glm::vec2& c : t) t0 = std::min(t0, glm::dot(n, c)), t1 = std::max(t1, glm::dot(n, c));
-    if (b1 + eps < t0 || t1 + eps < b0) return false;
-  }
-  return true;
-}
-
-}  // namespace
-
-uint32_t direction_sector(const glm::vec3& v) { return sector_of(v); }
-
-std::array<float, kDirectionSectors> sector_bounds(std::span<const float> bins, uint32_t grid) {
-  std::array<float, kDirectionSectors> out;
-  out[16] = *std::max_element(bins.begin(), bins.end());
-  // Sector s's triangle in the quadrant's |map coordinates| (a, b) ∈ [0, 1]²: the upper half
-  // (z >= 0) below a + b = 1, the lower half (folded) above it; |x| >= |y| below a = b (the fold
-  // swaps and mirrors: 1 − |y|, 1 − |x|). A direction of the sector maps into it exactly, and
-  // direction_bin's rounding (a few ulps of the map's [-1, 1]) moves it by far less than eps, so
-  // a bin whose square comes within eps of the triangle holds every direction the sector can
-  // give. A bin's column is >= grid / 2 exactly when x >= 0 (the quotient is >= 0, folded or
-  // not; monotonic rounding), <= grid / 2 when x < 0; rows likewise with y.
-  const float eps = 1e-3f;
-  const uint32_t half = grid / 2;
-  for (uint32_t s = 0; s < 16; ++s) {
-    const bool px = s & 1, py = s & 2, lower = s & 4, xmajor = s & 8;
-    const glm::vec2 apex = lower ? glm::vec2(1, 1) : glm::vec2(0, 0);
-    const std::array<glm::vec2, 3> t = {apex, xmajor ? glm::vec2(1, 0) : glm::vec2(0, 1), glm::vec2(0.5f, 0.5f)};
-    float m = -INFINITY;
-    for (uint32_t r = 0; r < grid; ++r)
-      for (uint32_t c = 0; c < grid; ++c) {
-        if (px ? c < half : c > half) continue;
-        if (py ? r < half : r > half) continue;
-        const float x0 = 2.0f * float(c) / float(grid) - 1.0f, x1 = 2.0f * float(c + 1) / float(grid) - 1.0f;
-        const float y0 = 2.0f * float(r) / float(grid) - 1.0f, y1 = 2.0f * float(r + 1) / float(grid) - 1.0f;
-        const glm::vec2 lo(px ? x0 : -x1, py ? y0 : -y1), hi(px ? x1 : -x0, py ? y1 : -y0);
-        if (near_triangle(lo, hi, t, eps)) m = std::max(m, bins[r * grid + c]);
-      }
-    out[s] = m;
-  }
-  return out;
-}
-
-namespace {
 
 }  // namespace
 
@@ -348,7 +290,7 @@ Status SphereCollider::set_offsets(std::span<const float> offsets) {
   table_.clear();
   borrowed_table_ = {};
   frame_slots_.clear();
-  sector_max_.clear();
+  quadrant_max_.clear();
   smallest_offset_.clear();
   frame_bound_ = 0;
   frame_rows_.clear();
@@ -382,13 +324,24 @@ Status SphereCollider::set_direction_offsets(std::span<const float> table, uint3
   else table_.assign(table.begin(), table.end());
   frame_slots_.assign(frame_slots.begin(), frame_slots.end());
   for (uint32_t f : frame_slots_) frame_bound_ = std::max(frame_bound_, f + 1);
-  sector_max_.assign(kDirectionSectors * n, 0.0f);
+  // A non-negative x gives a column >= grid / 2 (the quotient is >= 0, folded or not), a
+  // negative one <= grid / 2; rows likewise with y. Bin 0 (the zero or a non-finite
+  // direction) is in every quadrant.
+  quadrant_max_.assign(5 * n, 0.0f);
   smallest_offset_.assign(n, 0.0f);
+  const uint32_t half = grid / 2;
   for (size_t i = 0; i < n; ++i) {
-    const std::span<const float> own = table.subspan(i * bins, bins);
-    smallest_offset_[i] = *std::min_element(own.begin(), own.end());
-    const std::array<float, kDirectionSectors> b = sector_bounds(own, grid);
-    std::copy(b.begin(), b.end(), &sector_max_[kDirectionSectors * i]);
+    const float* own = &table[i * bins];
+    smallest_offset_[i] = *std::min_element(own, own + bins);
+    for (uint32_t q = 0; q < 4; ++q) {
+      const uint32_t c0 = q & 1 ? half : 0, c1 = q & 1 ? grid - 1 : std::min(half, grid - 1);
+      const uint32_t r0 = q & 2 ? half : 0, r1 = q & 2 ? grid - 1 : std::min(half, grid - 1);
+      float m = own[0];
+      for (uint32_t r = r0; r <= r1; ++r)
+        for (uint32_t c = c0; c <= c1; ++c) m = std::max(m, own[r * grid + c]);
+      quadrant_max_[5 * i + q] = m;
+    }
+    quadrant_max_[5 * i + 4] = largest[i];
   }
   frame_rows_.assign(16 * size_t(frame_bound_), 0.0f);
   frame_stamp_.assign(frame_bound_, 0);
@@ -411,7 +364,7 @@ bool SphereCollider::touch_directional(uint32_t a, uint32_t b, const Sink& sink)
   const glm::vec3 v = sb.center - sa.center;
   const float d2 = glm::dot(v, v);
   // A pair within reach under each sphere's smallest offset is within it under any bins' (the
-  // same monotonic argument as the sector bound below): no frame, no bin needed.
+  // same monotonic argument as the quadrant bound below): no frame, no bin needed.
   const float least = (sa.radius + smallest_offset_[a] + sink.half_margin) + (sb.radius + smallest_offset_[b] + sink.half_margin);
   if (least >= 0.0f && d2 <= least * least) return true;
   const size_t bins = size_t(grid_) * grid_;
@@ -420,10 +373,9 @@ bool SphereCollider::touch_directional(uint32_t a, uint32_t b, const Sink& sink)
   const F4 wa4 = apply_columns(frame_rows(frame_slots_[a], sink), vx, vy, vz);
   const F4 wb4 = apply_columns(frame_rows(frame_slots_[b], sink), -vx, -vy, -vz);
   const glm::vec3 wa(wa4[0], wa4[1], wa4[2]), wb(wb4[0], wb4[1], wb4[2]);
-  // First each side's bound over the sector of its direction: >= its bin's offset, so this
+  // First each side's bound over the quadrant of its direction: >= its bin's offset, so this
   // sum is >= the rule's (float addition is monotonic) and a pair it rejects, the rule does.
-  const float qa = sector_max_[kDirectionSectors * size_t(a) + sector_of(wa)];
-  const float qb = sector_max_[kDirectionSectors * size_t(b) + sector_of(wb)];
+  const float qa = quadrant_max_[5 * size_t(a) + quadrant(wa)], qb = quadrant_max_[5 * size_t(b) + quadrant(wb)];
   const float bound = (sa.radius + qa + sink.half_margin) + (sb.radius + qb + sink.half_margin);
   if (!(bound >= 0.0f && d2 <= bound * bound)) return false;
   const float oa = table[a * bins + bin_of(wa, grid_)];

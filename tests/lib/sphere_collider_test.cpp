@@ -629,55 +629,6 @@ TEST(DirectionBins, ToFrameInvertsTheLinearPartUpToAPositiveFactor) {
   EXPECT_EQ(to_frame(flat, {1.0f, 2.0f, 3.0f}), glm::vec3(0.0f));
 }
 
-TEST(DirectionSectors, BoundsHoldEveryBinTheSectorCanGive) {
-  // Random offsets per bin; directions at random, on the sectors' edges (|x| = |y|, x or y or
-  // z = ±0, one ulp either side), on every bin's corners and edges (bin_direction at 0 and 1),
-  // tiny and huge components, non-finite ones, the zero, and through degenerate frames.
-  const float tiny = std::numeric_limits<float>::denorm_min(), huge = std::numeric_limits<float>::max();
-  Random rng(11);
-  std::vector<glm::vec3> directions = {glm::vec3(0.0f), {NAN, 1, 0}, {1, INFINITY, 0}, {huge, huge, 1}, {huge, 0, 0},
-                                       {-tiny, 1, -1}, {1, -tiny, -1}, {-tiny, -tiny, -1}, {-tiny, -tiny, 1}};
-  for (float x : {1.0f, 0.5f, 1e-30f, 3e30f})
-    for (float z : {0.0f, -0.0f, 1.0f, -1.0f, 2.0f * x, -2.0f * x, 1e-38f, -1e-38f})
-      for (float sx : {1.0f, -1.0f})
-        for (float sy : {1.0f, -1.0f})
-          for (float y : {x, std::nextafter(x, 0.0f), std::nextafter(x, 2.0f * x), 0.0f, -0.0f}) {
-            directions.push_back({sx * x, sy * y, z});
-            directions.push_back({sy * y, sx * x, z});
-          }
-  for (int k = 0; k < 20000; ++k) {
-    const glm::vec3 d{rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5};
-    directions.push_back(d * float(std::pow(10.0, 8.0 * rng.uniform() - 4.0)));
-  }
-  glm::mat4 flat(1.0f), mirror = glm::scale(glm::mat4(1.0f), glm::vec3(-1.0f, 1.0f, 1.0f));
-  flat[1] = glm::vec4(0.0f);
-  for (const glm::vec3& d : std::vector<glm::vec3>(directions.begin(), directions.begin() + 200)) {
-    directions.push_back(to_frame(flat, d));
-    directions.push_back(to_frame(mirror, d));
-  }
-  uint32_t tighter = 0;
-  for (uint32_t grid : {1u, 2u, 3u, 4u, 5u, 7u, 8u, 16u}) {
-    std::vector<glm::vec3> all = directions;
-    for (uint32_t b = 0; b < grid * grid; ++b)
-      for (float u : {0.0f, 0.5f, 1.0f})
-        for (float v : {0.0f, 0.5f, 1.0f}) all.push_back(bin_direction(b, grid, u, v));
-    for (int trial = 0; trial < 3; ++trial) {
-      std::vector<float> bins(grid * grid);
-      for (float& o : bins) o = float(rng.uniform() - 0.5);
-      const std::array<float, kDirectionSectors> bound = sector_bounds(bins, grid);
-      EXPECT_EQ(bound[16], *std::max_element(bins.begin(), bins.end()));
-      for (const glm::vec3& d : all) {
-        const uint32_t s = direction_sector(d);
-        ASSERT_LT(s, kDirectionSectors);
-        EXPECT_GE(bound[s], bins[direction_bin(d, grid)])
-            << "grid " << grid << " sector " << s << " direction " << d.x << " " << d.y << " " << d.z;
-      }
-      for (uint32_t s = 0; s < 16; ++s) tighter += grid == 16 && bound[s] < bound[16];
-    }
-  }
-  EXPECT_GT(tighter, 3u * 12u);  // on the finest grid most sectors see only part of the bins
-}
-
 // Per sphere: `value` in the bin of direction `local` of its frame.
 struct Side {
   glm::vec3 local;
@@ -793,8 +744,8 @@ bool direction_rule(const SphereLayout& l, std::span<const float> table, uint32_
 }
 
 TEST(SphereCollider, DirectionOffsetsDecideAsTheRuleOnAxesZerosAndDegenerateFrames) {
-  // The collider rejects a pair against per-sector bounds before it looks bins up; the bins
-  // on the sectors' edges (axes, |x| = |y|, signed zeros, a y so small that its quotient is -0 and the
+  // The collider rejects a pair against per-quadrant bounds before it looks bins up; the bins
+  // on the quadrants' edges (axes, signed zeros, a y so small that its quotient is -0 and the
   // lower half's fold moves it across, the zero direction's bin 0) must still decide. Each
   // sphere reaches 0.3 in the bin that faces the other and -0.4 everywhere else, so a wrong
   // bound loses the contact at 2.55 apart; at 2.65 there is none.
@@ -802,8 +753,7 @@ TEST(SphereCollider, DirectionOffsetsDecideAsTheRuleOnAxesZerosAndDegenerateFram
   const std::vector<glm::vec3> directions = {
       {1, 0, 0},  {-1, 0, 0}, {0, 1, 0},     {0, -1, 0},  {0, 0, 1},   {0, 0, -1},     {-0.0f, 1, -1},
       {1, -0.0f, -1}, {1, -tiny, -1}, {-tiny, 1, -1}, {-tiny, -tiny, -1}, {1, 1, 1}, {-1, -1, -1},
-      {0.3f, -0.2f, -0.9f}, {-0.7f, 0.1f, 0.2f}, {0, 0, 0},   {1, 1, 0},      {-1, 1, -0.0f},
-      {0.5f, -0.5f, -1}, {-1, -1, 0.5f}, {2, 1, -1},    {1, 2, -0.0f}};
+      {0.3f, -0.2f, -0.9f}, {-0.7f, 0.1f, 0.2f}, {0, 0, 0}};
   glm::mat4 mirror = glm::scale(glm::mat4(1.0f), glm::vec3(-1.0f, 1.0f, 1.0f)), flat(1.0f);
   flat[2] = glm::vec4(0.0f);
   const glm::mat4 turned = glm::rotate(glm::mat4(1.0f), 2.0f, glm::normalize(glm::vec3(1, 2, 3)));

@@ -12,7 +12,6 @@
 // projects most regions onto one interval (T-pose: torso, head, legs on x; both arms on y).
 #pragma once
 
-#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -66,16 +65,6 @@ glm::vec3 bin_direction(uint32_t bin, uint32_t grid, float u, float v);
 // Model-space direction v in the frame of m's 3×3 part: m⁻¹ v up to a positive factor (by
 // cofactors, no division); 0 when that part is singular (or not finite).
 glm::vec3 to_frame(const glm::mat4& m, const glm::vec3& v);
-// Sectors of directions told apart without a division (the pair test's bound before the bins):
-// 16 triangles of the octahedral map, by the signs of x, y, z and |x| >= |y|, then 16 (any bin)
-// for the zero or a non-finite v and for a negative x or y so small against |v|₁ that
-// direction_bin's fold may move it across an axis.
-inline constexpr uint32_t kDirectionSectors = 17;
-uint32_t direction_sector(const glm::vec3& v);
-// Per sector, the largest of one sphere's grid² bin offsets `bins` over every bin that
-// direction_bin can give a direction of that sector (rounding included); grid in
-// [1, kMaxOffsetGrid], bins.size() == grid².
-std::array<float, kDirectionSectors> sector_bounds(std::span<const float> bins, uint32_t grid);
 
 // How much a query found and wrote.
 struct ContactCounts {
@@ -224,9 +213,9 @@ class SphereCollider {
   std::vector<float> table_;          // sphere × grid² offsets (a copy)
   std::span<const float> borrowed_table_;  // or the caller's (set_direction_offsets' borrow)
   std::vector<uint32_t> frame_slots_;  // per sphere
-  // Per sphere, its kDirectionSectors sector_bounds: a pair fails against them before any bin
-  // is looked up.
-  std::vector<float> sector_max_;
+  // Per sphere, 5 bounds of its offset: the largest over each quadrant's bins (direction_bin
+  // quadrant), then over all bins; a pair fails against them before any bin is looked up.
+  std::vector<float> quadrant_max_;
   std::vector<float> smallest_offset_;  // per sphere, over all its bins: a pair within it needs no bin
   uint32_t frame_bound_ = 0;           // 1 + the largest frame slot
   std::vector<RegionPair> pair_regions_;  // per slot, in (a, b) order
