@@ -7,6 +7,7 @@
 #include <cstring>
 #include <numbers>
 #include <numeric>
+#include <optional>
 
 #include "lib/test_shapes.h"
 #include "spherig/gap_fill.h"
@@ -403,36 +404,56 @@ TEST(PolishSpheres, OneBallInASphereBecomesTheSphere) {
   EXPECT_LE(set.spheres[0].sphere.radius, query.value().distance(set.spheres[0].sphere.center) + 0.02f);
 }
 
-// On a budgeted box fit: polishing keeps defining points inside (at least one per sphere),
-// moves only within the overhang bound, and raises coverage minus priced outside volume by its
-// own estimate.
-TEST(PolishSpheres, KeepsDefiningPointsAndRaisesTheScore) {
-  const TriangleMesh m = test::box({-0.5f, -0.1f, -0.1f}, {0.5f, 0.1f, 0.1f});
-  const std::vector<uint32_t> labels(m.triangles.size(), 0);
+// The polish tests' case: a budgeted, unpolished box fit, its coverage samples and mesh query,
+// and polish options at the fit's own epsilon and overhang bound.
+struct PolishCase {
+  TriangleMesh mesh = test::box({-0.5f, -0.1f, -0.1f}, {0.5f, 0.1f, 0.1f});
+  BodyFit fit;
+  CoverageSamples samples;
+  std::optional<MeshQuery> query;  // none when the build failed (the test then fails)
+  PolishOptions options;
+};
+
+PolishCase polish_case() {
+  PolishCase c;
+  const std::vector<uint32_t> labels(c.mesh.triangles.size(), 0);
   BodyFitOptions o;
   o.max_spheres = 10;
   o.polish_weight = 0.0f;
   o.tighten = false;
-  const BodyFit f = fit(m, labels, one_region(m), o);
-  auto samples = coverage_samples(m, labels, 20000, 5);
-  ASSERT_TRUE(samples.ok());
-  auto query = MeshQuery::build(m);
-  ASSERT_TRUE(query.ok());
-  PolishOptions po;
-  po.epsilon = o.coverage_epsilon * f.diagonal;
-  po.max_overhang = o.max_overhang * f.diagonal;
-  po.outside_price = 0.6f * 20000.0f / 0.04f;
-  po.first_step = po.epsilon;
+  c.fit = fit(c.mesh, labels, one_region(c.mesh), o);
+  auto samples = coverage_samples(c.mesh, labels, 20000, 5);
+  EXPECT_TRUE(samples.ok());
+  if (samples) c.samples = std::move(samples).value();
+  auto query = MeshQuery::build(c.mesh);
+  EXPECT_TRUE(query.ok());
+  if (query) c.query.emplace(std::move(query).value());
+  c.options.epsilon = o.coverage_epsilon * c.fit.diagonal;
+  c.options.max_overhang = o.max_overhang * c.fit.diagonal;
+  c.options.outside_price = 0.6f * 20000.0f / 0.04f;
+  c.options.first_step = c.options.epsilon;
+  return c;
+}
+
+// On a budgeted box fit: polishing keeps defining points inside (at least one per sphere),
+// moves only within the overhang bound, and raises coverage minus priced outside volume by its
+// own estimate.
+TEST(PolishSpheres, KeepsDefiningPointsAndRaisesTheScore) {
+  const PolishCase pc = polish_case();
+  ASSERT_TRUE(pc.query && !pc.samples.points.empty());
+  const TriangleMesh& m = pc.mesh;
+  const BodyFit& f = pc.fit;
+  PolishOptions po = pc.options;
   SphereSet set = f.set;
-  auto r = polish_spheres(query.value(), samples.value(), po, set);
+  auto r = polish_spheres(*pc.query, pc.samples, po, set);
   ASSERT_TRUE(r.ok()) << r.error().message;
   EXPECT_GT(r.value().moved, 0u);
   const PolishStats& st = r.value();
   EXPECT_GT(st.coverage_after * 20000.0 - po.outside_price * st.outside_after,
             st.coverage_before * 20000.0 - po.outside_price * st.outside_before);
-  EXPECT_EQ(sample_coverage(samples.value().points, set.spheres, po.epsilon), st.coverage_after);
+  EXPECT_EQ(sample_coverage(pc.samples.points, set.spheres, po.epsilon), st.coverage_after);
   SphereSet again = f.set;  // deterministic: the same input gives the same spheres bit for bit
-  ASSERT_TRUE(polish_spheres(query.value(), samples.value(), po, again).ok());
+  ASSERT_TRUE(polish_spheres(*pc.query, pc.samples, po, again).ok());
   ASSERT_EQ(again.spheres.size(), set.spheres.size());
   EXPECT_EQ(std::memcmp(again.spheres.data(), set.spheres.data(), set.spheres.size() * sizeof(FittedSphere)), 0);
   ASSERT_EQ(set.spheres.size(), f.set.spheres.size());
@@ -443,8 +464,8 @@ TEST(PolishSpheres, KeepsDefiningPointsAndRaisesTheScore) {
     for (const SurfaceSample& c : set.contacts_of(k))
       EXPECT_LE(glm::distance(contact_point(m, c), s.center), s.radius * 1.000001f);
     const Sphere& before = f.set.spheres[k].sphere;
-    EXPECT_LE(s.radius - query.value().distance(s.center),
-              std::max(po.max_overhang, before.radius - query.value().distance(before.center)) + 1e-6f);
+    EXPECT_LE(s.radius - pc.query->distance(s.center),
+              std::max(po.max_overhang, before.radius - pc.query->distance(before.center)) + 1e-6f);
   }
 }
 
@@ -577,28 +598,16 @@ TEST(BodyFit, AbsurdParametersAreRefusedWithTheirName) {
 // this box (where the first sweep leaves moves) it scores better by its own estimate, and the
 // overhang bound stays that of the spheres on entry.
 TEST(PolishSpheres, SecondSweepScoresAtLeastAsWell) {
-  const TriangleMesh m = test::box({-0.5f, -0.1f, -0.1f}, {0.5f, 0.1f, 0.1f});
-  const std::vector<uint32_t> labels(m.triangles.size(), 0);
-  BodyFitOptions o;
-  o.max_spheres = 10;
-  o.polish_weight = 0.0f;
-  o.tighten = false;
-  const BodyFit f = fit(m, labels, one_region(m), o);
-  auto samples = coverage_samples(m, labels, 20000, 5);
-  ASSERT_TRUE(samples.ok());
-  auto query = MeshQuery::build(m);
-  ASSERT_TRUE(query.ok());
-  PolishOptions po;
-  po.epsilon = o.coverage_epsilon * f.diagonal;
-  po.max_overhang = o.max_overhang * f.diagonal;
-  po.outside_price = 0.6f * 20000.0f / 0.04f;
-  po.first_step = po.epsilon;
+  const PolishCase pc = polish_case();
+  ASSERT_TRUE(pc.query && !pc.samples.points.empty());
+  const BodyFit& f = pc.fit;
+  PolishOptions po = pc.options;
   auto score = [&](const PolishStats& st) { return st.coverage_after * 20000.0 - po.outside_price * st.outside_after; };
   SphereSet one = f.set, two = f.set;
-  auto r1 = polish_spheres(query.value(), samples.value(), po, one);
+  auto r1 = polish_spheres(*pc.query, pc.samples, po, one);
   ASSERT_TRUE(r1.ok()) << r1.error().message;
   po.sweeps = 2;
-  auto r2 = polish_spheres(query.value(), samples.value(), po, two);
+  auto r2 = polish_spheres(*pc.query, pc.samples, po, two);
   ASSERT_TRUE(r2.ok()) << r2.error().message;
   EXPECT_EQ(r2.value().coverage_before, r1.value().coverage_before);
   EXPECT_GT(score(r2.value()), score(r1.value()));
@@ -607,8 +616,8 @@ TEST(PolishSpheres, SecondSweepScoresAtLeastAsWell) {
   for (size_t k = 0; k < two.spheres.size(); ++k) {
     const Sphere& s = two.spheres[k].sphere;
     const Sphere& before = f.set.spheres[k].sphere;
-    EXPECT_LE(s.radius - query.value().distance(s.center),
-              std::max(po.max_overhang, before.radius - query.value().distance(before.center)) + 1e-6f);
+    EXPECT_LE(s.radius - pc.query->distance(s.center),
+              std::max(po.max_overhang, before.radius - pc.query->distance(before.center)) + 1e-6f);
     EXPECT_GE(two.spheres[k].contact_count, std::min(1u, f.set.spheres[k].contact_count));
   }
 }
