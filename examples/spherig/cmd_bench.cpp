@@ -10,7 +10,6 @@
 #include <ctime>
 #include <cmath>
 #include <cstdio>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -343,7 +342,7 @@ int bench_file(const BenchCommand& cmd, const std::string& file, const Character
       // each after a cut (forget_coherence: its first frame builds the list): the mean per
       // frame of every contact, then of the deepest per region pair.
       const size_t n = sphere_count, slots = refit.pose().skinning.size();
-      const auto play = [&](ContactMode mode) -> std::optional<double> {
+      const auto play = [&](ContactMode mode) -> Result<double> {
         double total = 0.0;
         for (uint32_t r = 0; r < cmd.repeat; ++r) {
           sc.forget_coherence();
@@ -352,17 +351,18 @@ int bench_file(const BenchCommand& cmd, const std::string& file, const Character
             if (Status s = sc.query_spheres(std::span(clip_spheres).subspan(k * n, n), mode,
                                             std::span(clip_frames).subspan(k * slots, slots));
                 !s)
-              return std::nullopt;
+              return Error{"frame " + std::to_string(k) + " replayed: " + s.message()};
           total += now() - start;
         }
         return total / cmd.repeat / frames;
       };
-      const std::optional<double> all_s = play(ContactMode::kAll);
+      const Result<double> all_s = play(ContactMode::kAll);
       const double builds = double(sc.coherence_builds());
-      const std::optional<double> query_s = play(ContactMode::kDeepestPerRegionPair);
-      if (!all_s || !query_s) return fail(file + ": " + clip->name + ": a sphere query failed when replayed");
+      const Result<double> query_s = play(ContactMode::kDeepestPerRegionPair);
+      for (const Result<double>* r : {&all_s, &query_s})
+        if (!*r) return fail(file + ": " + clip->name + ": " + r->error().message);
       tally.list_builds = (double(sc.coherence_builds()) - builds) / cmd.repeat;
-      for (FrameTimes& f : frame_times) f.all_s = *all_s, f.query_s = *query_s;
+      for (FrameTimes& f : frame_times) f.all_s = all_s.value(), f.query_s = query_s.value();
     }
     for (uint32_t k = 0; k < frames; ++k) {
       const FrameTimes& f = frame_times[k];
