@@ -86,6 +86,17 @@ uint32_t mask4(I4 m) {
 // Boxes [alo, ahi] and [blo, bhi] overlap (lanes x, y, z).
 bool overlap4(F4 alo, F4 ahi, F4 blo, F4 bhi) { return (mask4((alo <= bhi) & (blo <= ahi)) & 7u) == 7u; }
 
+// Validity of sphere rows (x, y, z, r) read one at a time: every v - v is 0 exactly when v is
+// finite (inf - inf and NaN give NaN), and the smallest radius must be >= 0.
+struct RowValidity {
+  F4 nonfinite = {}, smallest = splat4(FLT_MAX);
+  void add(F4 v) {
+    nonfinite += v - v;
+    smallest = min4(smallest, v);
+  }
+  bool ok() const { return mask4(nonfinite == 0.0f) == 15u && smallest[3] >= 0.0f; }
+};
+
 // Relative box slack: wider than the rounding of c ± h (per lane, relative to |c| + h), so
 // that a box never culls a pair the exact test (d² <= (reach_a + reach_b)² in float) accepts;
 // the exact test decides.
@@ -468,15 +479,12 @@ bool SphereCollider::record(uint32_t slot, uint32_t a, uint32_t b, Sink& sink) {
   float* __restrict boxes = region_boxes_.data();
   float* __restrict splats = region_splats_.data();
   const F4 margin4 = {-0.0f, -0.0f, -0.0f, reach_pad};  // x + -0 = x for every x
-  // Validity: every v - v is 0 exactly when v is finite (inf - inf and NaN give NaN), and the
-  // smallest radius is >= 0.
-  F4 nonfinite = {}, smallest = splat4(FLT_MAX);
+  RowValidity valid;
   for (uint32_t r = 0; r < regions; ++r) {
     F4 lo = splat4(FLT_MAX), hi = splat4(-FLT_MAX);
     for (uint32_t k = region_begin_[r], end = region_end_[r]; k < end; ++k) {
       const F4 v = load4(&in[members[k]].center.x);
-      nonfinite += v - v;
-      smallest = min4(smallest, v);
+      valid.add(v);
       const F4 p = (v + load4(member_offset + 4 * size_t(k))) + margin4;  // reach = (r + o) + pad
       store4(packed + 4 * size_t(k), p);
       const F4 h = max4(splat4(p[3]), F4{});
@@ -492,7 +500,7 @@ bool SphereCollider::record(uint32_t slot, uint32_t a, uint32_t b, Sink& sink) {
     store4(splat, splat4(lo[0])), store4(splat + 4, splat4(lo[1])), store4(splat + 8, splat4(lo[2]));
     store4(splat + 12, splat4(hi[0])), store4(splat + 16, splat4(hi[1])), store4(splat + 20, splat4(hi[2]));
   }
-  if (mask4(nonfinite == 0.0f) != 15u || !(smallest[3] >= 0.0f)) return check_spheres(spheres, "spheres");
+  if (!valid.ok()) return check_spheres(spheres, "spheres");
   std::memset(soa_ready_.data(), 0, soa_ready_.size());
   return {};
 }
@@ -540,16 +548,16 @@ SphereCollider::ListCheck SphereCollider::check_list(std::span<const Sphere> sph
   // One pass: validity as in gather, and per lane the range of the displacements (x, y, z, r).
   const float* in = &spheres.data()->center.x;
   const float* ref = list_spheres_.data();
-  F4 nonfinite = {}, smallest = splat4(FLT_MAX), lo = splat4(INFINITY), hi = splat4(-INFINITY);
+  RowValidity valid;
+  F4 lo = splat4(INFINITY), hi = splat4(-INFINITY);
   for (size_t i = 0, n = spheres.size(); i < n; ++i) {
     const F4 v = load4(in + 4 * i);
-    nonfinite += v - v;
-    smallest = min4(smallest, v);
+    valid.add(v);
     const F4 d = v - load4(ref + 4 * i);
     lo = min4(lo, d);
     hi = max4(hi, d);
   }
-  if (mask4(nonfinite == 0.0f) != 15u || !(smallest[3] >= 0.0f)) return ListCheck::kBroken;  // gather reports it
+  if (!valid.ok()) return ListCheck::kBroken;  // gather reports it
   if (mask4(lo == 0.0f) == 15u && mask4(hi == 0.0f) == 15u) return ListCheck::kSame;
   // Shifted by the midpoint of the centre ranges, every centre moved by at most half the range
   // vector, so a pair's distance changed by at most its length; each reach grew by at most the
