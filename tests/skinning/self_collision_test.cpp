@@ -147,6 +147,12 @@ Rest rest_pose(const Fitted& f, float diagonal) {
           {refit.sphere_slots().begin(), refit.sphere_slots().end()}};
 }
 std::vector<Sphere> rest_spheres(const Fitted& f, float diagonal) { return rest_pose(f, diagonal).spheres; }
+// Gives sc the direction offsets of the rest pose (as spherig bench does); true on success.
+bool calibrate_directions(SelfCollision& sc, const Rest& rest) {
+  auto table = sc.calibrate(rest.spheres, SurfaceOffset::kDirection, rest.frames, rest.slots);
+  EXPECT_TRUE(table.ok()) << table.error().message;
+  return table.ok();
+}
 
 TEST(SelfCollision, DirectionOffsetContactsEqualTheRuleByBruteForce) {
   const Fitted& f = humanoid();
@@ -292,7 +298,7 @@ TEST(SelfCollision, DirectionOffsetsMeetTheAccuracyGoalsOnEveryClip) {
   const Fitted& f = humanoid();
   SelfCollision sc = make_collision(f);
   const Rest rest = rest_pose(f, sc.diagonal());
-  ASSERT_TRUE(sc.calibrate(rest.spheres, SurfaceOffset::kDirection, rest.frames, rest.slots).ok());
+  ASSERT_TRUE(calibrate_directions(sc, rest));
   CharacterRefit refit = make_refit(f, sc.diagonal());
   const int hands = pair_index(sc, region_id(f, "left_hand"), region_id(f, "right_hand"));
   ASSERT_GE(hands, 0);
@@ -324,13 +330,13 @@ TEST(SelfCollision, CoherentSphereQueriesEqualQueriesFromScratchOnEveryClip) {
   const Fitted& f = humanoid();
   SelfCollision scratch = make_collision(f);
   const Rest rest = rest_pose(f, scratch.diagonal());
-  ASSERT_TRUE(scratch.calibrate(rest.spheres, SurfaceOffset::kDirection, rest.frames, rest.slots).ok());
+  ASSERT_TRUE(calibrate_directions(scratch, rest));
   CharacterRefit refit = make_refit(f, scratch.diagonal());
   for (float skin : {0.002f, 0.01f}) {
     SelfCollisionOptions options;
     options.coherence = skin;
     SelfCollision coherent = make_collision(f, options);
-    ASSERT_TRUE(coherent.calibrate(rest.spheres, SurfaceOffset::kDirection, rest.frames, rest.slots).ok());
+    ASSERT_TRUE(calibrate_directions(coherent, rest));
     uint32_t frames = 0, contacts = 0;
     for (const Clip& clip : f.character.clips) {
       refit.reset();
@@ -355,11 +361,14 @@ TEST(SelfCollision, CoherentSphereQueriesEqualQueriesFromScratchOnEveryClip) {
     EXPECT_LT(coherent.coherence_builds(), frames) << "skin " << skin;  // some frames keep the list
     EXPECT_GT(coherent.coherence_builds(), f.character.clips.size()) << "skin " << skin;
   }
-  SelfCollisionOptions bad;
-  bad.coherence = -0.01f;
-  EXPECT_FALSE(SelfCollision::create(f.character, f.fit.regions, f.fit.triangle_region, f.sphere_region,
-                                     f.fit.sphere_joint, bad)
-                   .ok());
+  for (float coherence : {-0.01f, 1.5f, std::nanf("")}) {
+    SelfCollisionOptions bad;
+    bad.coherence = coherence;
+    auto r = SelfCollision::create(f.character, f.fit.regions, f.fit.triangle_region, f.sphere_region,
+                                   f.fit.sphere_joint, bad);
+    ASSERT_FALSE(r.ok()) << coherence;
+    EXPECT_NE(r.error().message.find("coherence"), std::string::npos) << r.error().message;
+  }
 }
 
 TEST(SelfCollision, WalkHasNoHandTorsoContactOnEitherSide) {
@@ -418,7 +427,7 @@ TEST(SelfCollision, SphereQueryAllocatesNothing) {
   EXPECT_TRUE(ok);
   // With direction offsets too, mid hands_on_hips (hands on the torso: contacts to look up).
   const Rest rest = rest_pose(f, sc.diagonal());
-  ASSERT_TRUE(sc.calibrate(rest.spheres, SurfaceOffset::kDirection, rest.frames, rest.slots).ok());
+  ASSERT_TRUE(calibrate_directions(sc, rest));
   const Clip& hips = clip_named(f, "hands_on_hips");
   ASSERT_TRUE(refit.update(&hips, hips.start + 0.5f * hips.duration).ok());
   ASSERT_TRUE(sc.query_spheres(refit.spheres(), ContactMode::kAll, refit.pose().skinning).ok());
