@@ -77,7 +77,9 @@ int run_fit(const FitCommand& cmd) {
   CharacterFitOptions used = options.value();  // what the file records: the chosen candidate's
   const auto fit_chosen = [&]() -> Result<CharacterFit> {
     if (!cmd.pose_aware) return fit_character(character, fit_options);
-    auto chosen = fit_character_in_poses(character, fit_options);
+    const PoseAwareFitOptions pose_options;
+    pose_aware["posed_overhang"] = pose_options.gap_posed_overhang;
+    auto chosen = fit_character_in_poses(character, fit_options, pose_options);
     if (!chosen) return chosen.error();
     PoseAwareFit& p = chosen.value();
     for (size_t i = 0; i < p.candidates.size(); ++i) {
@@ -263,8 +265,9 @@ void add_fit_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--binding", c->binding, "binary binding file (default: the output with extension .sphb)");
   cmd->add_flag("--pose-aware", c->pose_aware,
                 "fit the torso with p = 2, 3, 4, 5 (rays 80, 81, 80, 80; the rays and the torso's p replace --rays and "
-                "--per-level's), keep the one that best meets the play goals on 16 frames of every clip "
-                "(docs/refit.md session 7)");
+                "--per-level's), each with its gap and level spheres kept within 1.45 % D of those 16 frames' posed "
+                "meshes, and keep the one that best meets the play goals on 16 frames of every clip "
+                "(docs/refit.md sessions 7, 8)");
   cmd->callback([c, &exit_code] { exit_code = run_fit(*c); });
 }
 

@@ -159,6 +159,9 @@ Status validate_body_fit(std::span<const RegionFitSpec> regions, const BodyFitOp
   if (options.gap_samples < 1 || options.gap_samples > kMaxGapSamples)
     return Error{"gap samples must be in [1, " + std::to_string(kMaxGapSamples) + "], got " +
                  std::to_string(options.gap_samples)};
+  if (!(options.posed_overhang >= 0.0f) || !std::isfinite(options.posed_overhang))
+    return Error{"posed overhang must be finite and >= 0 (a fraction of D; 0 = off), got " +
+                 std::to_string(options.posed_overhang)};
   if (options.build_threads < 1 || options.build_threads > 256)
     return Error{"build threads must be in [1, 256], got " + std::to_string(options.build_threads)};
   return {};
@@ -172,6 +175,17 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
                  std::to_string(mesh.triangles.size()) + " triangles"};
   auto caster = RayCaster::create(mesh, labels, {.build_threads = options.build_threads});
   if (!caster) return caster.error();
+  std::vector<MeshQuery> posed;
+  if (options.gap_fill && options.posed_overhang > 0.0f)
+    for (size_t i = 0; i < options.posed_positions.size(); ++i) {
+      if (options.posed_positions[i].size() != mesh.positions.size())
+        return Error{"fit: posed positions[" + std::to_string(i) + "] has " +
+                     std::to_string(options.posed_positions[i].size()) + " vertices, the mesh " +
+                     std::to_string(mesh.positions.size())};
+      auto q = MeshQuery::build({options.posed_positions[i], mesh.triangles});
+      if (!q) return Error{"fit: posed positions[" + std::to_string(i) + "]: " + q.error().message};
+      posed.push_back(std::move(q).value());
+    }
 
   auto report = [&](double done) {
     if (options.progress) options.progress(done);
@@ -207,6 +221,14 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
     // selection has earned its overhang and a spare has not.
     if (options.gap_fill) trim_overhang(mesh, query.value(), 0.5f * options.max_overhang * fit.diagonal, spares);
   }
+  if (!posed.empty()) {
+    auto trim = trim_posed_overhang(mesh, posed, options.posed_overhang * fit.diagonal, 4, fit.set);
+    if (!trim) return trim.error();
+    fit.trimmed += trim.value().trimmed;
+    fit.dropped += trim.value().dropped;
+    if (auto spare = trim_posed_overhang(mesh, posed, options.posed_overhang * fit.diagonal, 4, spares); !spare)
+      return spare.error();
+  }
   report(0.3);
   fit.level_spheres = uint32_t(fit.set.spheres.size());
   fit.removed_for_budget = enforce_budget(samples.value(), epsilon, budget, region_budget, fit.set);
@@ -220,6 +242,8 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
     gap.region_budget = region_budget;
     for (float h : options.gap_inflation) gap.inflation.push_back(h * fit.diagonal);
     gap.shifts = options.gap_shifts;
+    gap.posed = posed;
+    gap.max_posed_overhang = options.posed_overhang * fit.diagonal;
     // Outside volume priced against coverage: both as shares, a sample standing for A/n of
     // the surface and the volume per unit depth above it (gap_fill.h).
     double area = 0.0, volume = 0.0;
@@ -273,6 +297,8 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
           float(double(options.polish_weight) * double(samples.value().points.size()) / body_volume);
       po.first_step = epsilon;
       po.sweeps = options.polish_sweeps;
+      po.posed = posed;
+      po.max_posed_overhang = options.posed_overhang * fit.diagonal;
       auto polished = polish_spheres(query.value(), samples.value(), po, fit.set);
       if (!polished) return polished.error();
       fit.polished = polished.value().moved;

@@ -14,6 +14,8 @@
 #include <type_traits>
 
 #include <glm/geometric.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/matrix.hpp>
 
 #include "spherig/mesh_query.h"
 #include "spherig/random.h"
@@ -33,6 +35,59 @@ glm::vec3 point_of(const TriangleMesh& mesh, const SurfaceSample& c) {
   const glm::uvec3 t = mesh.triangles[c.triangle];
   return (1.0f - c.barycentric.x - c.barycentric.y) * mesh.positions[t.x] + c.barycentric.x * mesh.positions[t.y] +
          c.barycentric.y * mesh.positions[t.z];
+}
+
+// Edge, in-plane normal to it and face normal of triangle t at `positions` (identity when it
+// has collapsed): the frame a tangent-rule sphere's offset turns with (sphere_binding.h).
+glm::dmat3 triangle_frame(const std::vector<glm::vec3>& positions, const glm::uvec3& t) {
+  const glm::dvec3 a(positions[t.x]), e = glm::dvec3(positions[t.y]) - a, f = glm::dvec3(positions[t.z]) - a;
+  const glm::dvec3 n = glm::cross(e, f);
+  if (!(glm::dot(e, e) > 0.0) || !(glm::dot(n, n) > 0.0)) return glm::dmat3(1.0);
+  const glm::dvec3 x = glm::normalize(e), z = glm::normalize(n);
+  return glm::dmat3(x, glm::cross(z, x), z);
+}
+
+// The centre of a sphere grown from `touched` on `bind` once it follows the touched triangle
+// to `posed` (same triangles): c + (p' - p) + (F' - F) F^T (c - p), which is F' F^T (c - p) + p'
+// and exactly c when nothing moved.
+glm::vec3 posed_centre(const TriangleMesh& bind, const TriangleMesh& posed, const SurfaceSample& touched,
+                       const glm::vec3& centre) {
+  const glm::uvec3 t = bind.triangles[touched.triangle];
+  const glm::dvec3 p(point_of(bind, touched)), q(point_of(posed, touched));
+  const glm::dmat3 from = triangle_frame(bind.positions, t), to = triangle_frame(posed.positions, t);
+  const glm::dvec3 local = glm::transpose(from) * (glm::dvec3(centre) - p);
+  return glm::vec3(glm::dvec3(centre) + (q - p) + (to - from) * local);
+}
+
+// True if posed_overhang_bound(s) <= cap on every posed copy; a bounded distance search says
+// "too near" without the exact distance, and only a centre far enough in needs the inside test.
+bool posed_within(const TriangleMesh& bind, std::span<const MeshQuery> posed, const SurfaceSample& touched,
+                  const Sphere& s, float cap) {
+  for (const MeshQuery& q : posed) {
+    const glm::vec3 c = posed_centre(bind, q.mesh(), touched, s.center);
+    if (s.radius > cap) {
+      const float need = s.radius - cap;
+      if (q.distance(c, need) < need || !q.inside(c)) return false;
+    } else if (!q.inside(c) && s.radius + q.distance(c) > cap) {
+      return false;
+    }
+  }
+  return true;
+}
+
+// The largest r' <= r (bisection) whose ball tangent at the seed (centre p - n r') keeps
+// posed_within cap; 0 when even the smallest does not.
+float posed_radius(const TriangleMesh& bind, std::span<const MeshQuery> posed, const SurfaceSample& touched,
+                   const glm::vec3& p, const glm::vec3& n, float r, float cap) {
+  auto fits = [&](float x) { return posed_within(bind, posed, touched, Sphere{p - n * x, x}, cap); };
+  if (fits(r)) return r;
+  float lo = 0.0f, hi = r;
+  for (int i = 0; i < 12; ++i) {
+    const float mid = 0.5f * (lo + hi);
+    if (fits(mid)) lo = mid;
+    else hi = mid;
+  }
+  return lo;
 }
 
 // Radius of the largest ball touching p with centre on p - r·n that stays inside the surface,
@@ -140,6 +195,13 @@ class SampleGrid {
 };
 
 }  // namespace
+
+float posed_overhang_bound(const TriangleMesh& bind_mesh, const SurfaceSample& touched, const Sphere& s,
+                           const MeshQuery& posed) {
+  const glm::vec3 c = posed_centre(bind_mesh, posed.mesh(), touched, s.center);
+  const float d = posed.distance(c);
+  return posed.inside(c) ? s.radius - d : s.radius + d;
+}
 
 Result<CoverageSamples> coverage_samples(const TriangleMesh& mesh, std::span<const uint32_t> labels,
                                          uint32_t count, uint64_t seed) {
@@ -264,7 +326,9 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
   const uint32_t variants = uint32_t(options.inflation.size());
   std::vector<float>& medial = (cache ? *cache : own).radius;
   std::vector<float>& cost = (cache ? *cache : own).cost;
+  std::vector<float>& posed_bound = (cache ? *cache : own).posed;
   if (medial.size() != n) medial.assign(n, std::numeric_limits<float>::quiet_NaN());
+  if (!options.posed.empty() && posed_bound.size() != n) posed_bound.assign(n, 0.0f);
   if (cost.size() != n * variants + spares.spheres.size())
     cost.assign(n * variants + spares.spheres.size(), std::numeric_limits<float>::quiet_NaN());
   const float nudge = std::max(options.epsilon, 1e-6f) * 1e-3f;
@@ -296,6 +360,14 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
           RayHit hit;
           caster.cast(kAnyRegion, std::span(&ray, 1), std::span(&hit, 1), RayBatching::kSingle);
           r = medial[i] = hit.hit() ? medial_radius(query, p, nrm, 0.5f * hit.distance) : 0.0f;
+          if (!options.posed.empty() && r > 0.0f) {
+            const SurfaceSample& touched = samples.samples[i];
+            r = medial[i] = posed_radius(query.mesh(), options.posed, touched, p, nrm, r, options.max_posed_overhang);
+            float worst = -std::numeric_limits<float>::infinity();
+            for (const MeshQuery& q : options.posed)
+              worst = std::max(worst, posed_overhang_bound(query.mesh(), touched, Sphere{p - nrm * r, r}, q));
+            posed_bound[i] = worst;
+          }
         }
         if (!(r > 0.0f)) {
           stats.unfixable += shift == 0 ? 1 : 0;
@@ -303,8 +375,16 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
         }
         radii.clear();
         for (uint32_t v = 0; v < variants; ++v) radii.push_back(r + options.inflation[v]);
-        make(candidates, p - nrm * r, radii, i, shift * variants, samples.regions[i],
-             std::span(cost).subspan(i * variants, variants));
+        if (options.posed.empty()) {
+          make(candidates, p - nrm * r, radii, i, shift * variants, samples.regions[i],
+               std::span(cost).subspan(i * variants, variants));
+        } else {
+          // An inflation moves no centre: it adds itself to the posed bound.
+          for (uint32_t v = 0; v < variants; ++v)
+            if (posed_bound[i] + options.inflation[v] <= options.max_posed_overhang)
+              make(candidates, p - nrm * r, std::span(&radii[v], 1), i, shift * variants + v, samples.regions[i],
+                   std::span(cost).subspan(i * variants + v, 1));
+        }
         if (shift == options.shifts) break;
         // Shift the seed to the middle of the uncovered patch around it (the sample nearest
         // the patch's centroid), where the ball covers more of the patch.
@@ -584,10 +664,15 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
   std::vector<Scored> near_samples, near_shell;
   std::vector<char> was_moved(set.spheres.size(), 0);
   // Overhang bounds from the spheres on entry: later sweeps may not loosen them.
-  std::vector<float> limits(set.spheres.size());
+  std::vector<float> limits(set.spheres.size()), posed_limits(set.spheres.size(), 0.0f);
+  auto posed_priced = [&](size_t k) { return !options.posed.empty() && set.spheres[k].level == kGapLevel; };
   for (size_t k = 0; k < set.spheres.size(); ++k) {
     const Sphere& s = set.spheres[k].sphere;
     limits[k] = std::max(options.max_overhang, s.radius - query.distance(s.center));
+    if (!posed_priced(k)) continue;
+    posed_limits[k] = options.max_posed_overhang;
+    for (const MeshQuery& q : options.posed)
+      posed_limits[k] = std::max(posed_limits[k], posed_overhang_bound(mesh, set.contacts_of(k)[0], s, q));
   }
   // Each sweep visits every sphere once; a later sphere's moves change which samples an
   // earlier one alone covers, so another sweep finds moves the first could not.
@@ -652,7 +737,9 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
         for (const glm::vec3& p : defining) held += glm::distance(t.center, p) <= t.radius ? 1 : 0;
         if (held == 0 && !defining.empty()) return false;
         t_depth = query.distance(t.center);
-        return t.radius - t_depth <= limit;
+        if (!(t.radius - t_depth <= limit)) return false;
+        return !posed_priced(k) || (glm::distance(t.center, defining[0]) <= t.radius &&
+                                    posed_within(mesh, options.posed, set.contacts_of(k)[0], t, posed_limits[k]));
       };
       bool moved = false;
       float step = options.first_step;

@@ -10,6 +10,8 @@
 
 #include "spherig/mesh_query.h"
 #include "spherig/metrics.h"
+#include "spherig/sphere_binding.h"
+#include "spherig/sphere_refit.h"
 
 namespace spherig {
 namespace {
@@ -65,6 +67,53 @@ TrimStats trim_overhang(const TriangleMesh& mesh, const MeshQuery& query, float 
     kept.spheres.push_back(fs);
   }
   set = std::move(kept);
+  return stats;
+}
+
+Result<TrimStats> trim_posed_overhang(const TriangleMesh& mesh, std::span<const MeshQuery> posed, float max_overhang,
+                                      uint32_t rounds, SphereSet& set) {
+  TrimStats stats;
+  std::vector<char> trimmed(set.spheres.size(), 0);
+  for (uint32_t round = 0; round < rounds && !posed.empty() && !set.spheres.empty(); ++round) {
+    auto binding = bind_spheres(mesh, set);
+    if (!binding) return binding.error();
+    const SphereBinding& b = binding.value();
+    RefitBuffers buffers(b);
+    std::vector<glm::vec3> skinned(b.vertices.size());
+    std::vector<Sphere> moved(b.sphere_count());
+    std::vector<float> excess(set.spheres.size(), 0.0f);
+    for (const MeshQuery& q : posed) {
+      for (size_t j = 0; j < b.vertices.size(); ++j) skinned[j] = q.mesh().positions[b.vertices[j]];
+      if (Status s = refit_spheres(b, skinned, buffers.state(), moved); !s) return Error{s.message()};
+      for (size_t k = 0; k < set.spheres.size(); ++k) {
+        if (set.spheres[k].level == kGapLevel) continue;
+        const Sphere& m = moved[k];
+        const float d = q.distance(m.center);
+        excess[k] = std::max(excess[k], (q.inside(m.center) ? m.radius - d : m.radius + d) - max_overhang);
+      }
+    }
+    if (std::none_of(excess.begin(), excess.end(), [](float e) { return e > 0.0f; })) break;
+    SphereSet kept;
+    std::vector<char> kept_trimmed;
+    for (size_t k = 0; k < set.spheres.size(); ++k) {
+      FittedSphere fs = set.spheres[k];
+      const bool shrink = excess[k] > 0.0f;
+      if (shrink) fs.sphere.radius = std::max(0.0f, fs.sphere.radius - excess[k]);
+      fs.first_contact = uint32_t(kept.contacts.size());
+      for (const SurfaceSample& c : set.contacts_of(k))
+        if (!shrink || contains(fs.sphere, contact_point(mesh, c))) kept.contacts.push_back(c);
+      fs.contact_count = uint32_t(kept.contacts.size()) - fs.first_contact;
+      if (fs.contact_count == 0) {
+        ++stats.dropped;
+        continue;
+      }
+      kept.spheres.push_back(fs);
+      kept_trimmed.push_back(char(trimmed[k] | (shrink ? 1 : 0)));
+    }
+    set = std::move(kept);
+    trimmed = std::move(kept_trimmed);
+  }
+  stats.trimmed = uint32_t(std::count(trimmed.begin(), trimmed.end(), 1));
   return stats;
 }
 

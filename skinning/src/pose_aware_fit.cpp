@@ -18,6 +18,11 @@ namespace {
 constexpr double kRestCoverage = 99.5, kRestHausdorff = 2.5;  // issue 4, % and % of D
 constexpr double kPlayCoverage = 99.0, kCoverageDrop = 0.5, kHausdorffRatio = 1.5;  // issue 5
 
+// Time of sampled frame k of `frames` spread evenly over `clip`, both ends included.
+float frame_time(const Clip& clip, uint32_t k, uint32_t frames) {
+  return clip.start + clip.duration * float(k) / float(frames - 1);
+}
+
 // coverage(0.5 %) in % and Hausdorff in % of D of `spheres` on `mesh` at `points`.
 Result<std::pair<double, double>> measure(const TriangleMesh& mesh, std::span<const Sphere> spheres, float diagonal,
                                           std::span<const glm::vec3> points) {
@@ -38,10 +43,15 @@ Result<PoseAwareCandidate> evaluate(const Character& character, const CharacterF
   if (!binding) return binding.error();
   const SphereBinding& b = binding.value();
   TriangleMesh posed = character.bind_mesh;
-  std::vector<glm::vec3> points(samples.size());
-  evaluate_samples(posed.positions, posed.triangles, samples, points);
+  // The rest figures on METRICS.md's own samples: issue 4's goals are set on them, and the
+  // sampled frames' fewer samples put a 99.6 % rest coverage at 99.50 on CesiumMan.
+  auto rest_samples = sample_surface(posed, MetricsOptions{}.surface_samples, MetricsOptions{}.surface_seed);
+  if (!rest_samples) return rest_samples.error();
+  std::vector<glm::vec3> points(rest_samples.value().size());
+  evaluate_samples(posed.positions, posed.triangles, rest_samples.value(), points);
   auto rest = measure(posed, b.rest, diagonal, points);
   if (!rest) return rest.error();
+  points.resize(samples.size());
   std::tie(c.rest_coverage, c.rest_hausdorff) = rest.value();
   c.rest_goals = c.rest_coverage >= kRestCoverage && c.rest_hausdorff <= kRestHausdorff;
   c.worst_coverage = 100.0;
@@ -51,8 +61,7 @@ Result<PoseAwareCandidate> evaluate(const Character& character, const CharacterF
   std::vector<Sphere> spheres(b.sphere_count());
   for (const Clip& clip : character.clips)
     for (uint32_t k = 0; k < options.frames_per_clip; ++k) {
-      const float t = clip.start + clip.duration * float(k) / float(options.frames_per_clip - 1);
-      sample_pose(character, &clip, t, TimeWrap::kClamp, pose);
+      sample_pose(character, &clip, frame_time(clip, k, options.frames_per_clip), TimeWrap::kClamp, pose);
       skin_positions(character, pose.skinning, posed.positions);
       for (size_t j = 0; j < b.vertices.size(); ++j) bound[j] = posed.positions[b.vertices[j]];
       if (Status s = refit_spheres(b, bound, buffers.state(), spheres); !s) return Error{s.message()};
@@ -78,6 +87,19 @@ bool better(const PoseAwareCandidate& a, const PoseAwareCandidate& b) {
 
 }  // namespace
 
+std::vector<std::vector<glm::vec3>> sampled_poses(const Character& character, uint32_t frames_per_clip) {
+  std::vector<std::vector<glm::vec3>> out;
+  if (frames_per_clip < 2) return out;
+  Pose pose = make_pose(character);
+  for (const Clip& clip : character.clips)
+    for (uint32_t k = 0; k < frames_per_clip; ++k) {
+      sample_pose(character, &clip, frame_time(clip, k, frames_per_clip), TimeWrap::kClamp, pose);
+      out.emplace_back(character.bind_mesh.positions.size());
+      skin_positions(character, pose.skinning, out.back());
+    }
+  return out;
+}
+
 Result<PoseAwareFit> fit_character_in_poses(const Character& character, const CharacterFitOptions& options,
                                             const PoseAwareFitOptions& pose_options) {
   if (pose_options.torso_candidates.empty()) return Error{"pose-aware fit: no candidate"};
@@ -92,8 +114,13 @@ Result<PoseAwareFit> fit_character_in_poses(const Character& character, const Ch
   }
   auto samples = sample_surface(character.bind_mesh, pose_options.surface_samples, MetricsOptions{}.surface_seed);
   if (!samples) return samples.error();
+  CharacterFitOptions base = options;
+  if (pose_options.gap_posed_overhang > 0.0f && base.body.posed_overhang == 0.0f) {
+    base.body.posed_overhang = pose_options.gap_posed_overhang;
+    base.body.posed_positions = sampled_poses(character, pose_options.frames_per_clip);
+  }
   for (size_t i = 0; i < pose_options.torso_candidates.size(); ++i) {
-    CharacterFitOptions o = options;
+    CharacterFitOptions o = base;
     std::tie(o.torso_per_level, o.body.rays) = pose_options.torso_candidates[i];
     // The rays are every region's: a candidate the limbs' p does not divide is no candidate.
     if (o.limb_per_level == 0 || o.body.rays % o.limb_per_level != 0) continue;

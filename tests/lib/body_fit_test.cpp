@@ -622,5 +622,132 @@ TEST(PolishSpheres, SecondSweepScoresAtLeastAsWell) {
   }
 }
 
+
+// A box 2 × 0.4 × 2 whose posed copy is squashed to 0.3 thick (the top face moved down 0.1): the
+// "flank collapse" of a bent body, in closed form.
+struct SquashedBox {
+  TriangleMesh rest = test::box({-1.0f, -0.2f, -1.0f}, {1.0f, 0.2f, 1.0f});
+  TriangleMesh posed = rest;
+  SquashedBox() {
+    for (glm::vec3& p : posed.positions)
+      if (p.y > 0.0f) p.y = 0.1f;
+  }
+  // Distance from a point inside the posed box to its surface: the nearest face plane.
+  static float posed_depth(const glm::vec3& c) {
+    return std::min({c.x + 1.0f, 1.0f - c.x, c.y + 0.2f, 0.1f - c.y, c.z + 1.0f, 1.0f - c.z});
+  }
+};
+
+// Built on the mesh itself, the posed pricing is the rest pricing bit for bit (r - distance(c),
+// what polish_spheres bounds); on a rigidly moved copy it is the same bound up to rounding.
+TEST(PosedOverhang, OnTheRestMeshItIsTheRestBoundAndARigidMotionKeepsIt) {
+  const TriangleMesh m = capsule();
+  const std::vector<uint32_t> labels(m.triangles.size(), 0);
+  const CoverageSamples samples = coverage_samples(m, labels, 300, 7).value();
+  const MeshQuery query = MeshQuery::build(m).value();
+  const MeshQuery same = MeshQuery::build(m).value();
+  TriangleMesh moved = m;
+  const glm::vec3 shift(0.3f, -0.2f, 0.7f);
+  const float a = 0.9f;  // about z, then shifted
+  for (glm::vec3& p : moved.positions)
+    p = glm::vec3(std::cos(a) * p.x - std::sin(a) * p.y, std::sin(a) * p.x + std::cos(a) * p.y, p.z) + shift;
+  const MeshQuery rigid = MeshQuery::build(moved).value();
+  for (size_t i = 0; i < samples.points.size(); ++i)
+    for (float r : {0.02f, 0.05f, 0.09f}) {
+      const Sphere s{samples.points[i] - samples.normals[i] * r, r + 0.01f};  // an inflated ball
+      ASSERT_TRUE(query.inside(s.center));
+      const float rest = s.radius - query.distance(s.center);
+      EXPECT_EQ(posed_overhang_bound(m, samples.samples[i], s, same), rest) << i;
+      EXPECT_NEAR(posed_overhang_bound(m, samples.samples[i], s, rigid), rest, 2e-5f) << i;
+    }
+}
+
+// On the squashed box a medial ball grown from the top or bottom (radius 0.2, the half thickness)
+// sticks out of the posed box by 2r - 0.3 = 0.1; priced on the posed copy with a cap c, the gap
+// pass grows every such ball only to the closed-form r* = (0.3 + c) / 2, and every gap sphere it
+// adds stays within c (plus the < epsilon its defining points may grow it) of the posed box,
+// by an independent reference (the seed's posed point, the box's face planes).
+TEST(PosedOverhang, GapBallsWhosePosedOverhangIsLargerLoseToSmallerOnes) {
+  const SquashedBox box;
+  const std::vector<uint32_t> labels(box.rest.triangles.size(), 0);
+  const CoverageSamples samples = coverage_samples(box.rest, labels, 4000, 5).value();
+  const RayCaster caster = RayCaster::create(box.rest, labels).value();
+  const MeshQuery query = MeshQuery::build(box.rest).value();
+  std::vector<MeshQuery> posed;
+  posed.push_back(MeshQuery::build(box.posed).value());
+  constexpr float kCap = 0.02f, kEpsilon = 0.01f;
+  GapFillOptions o;
+  o.epsilon = kEpsilon;
+  o.coverage_target = 0.9f;
+  // The posed bound of an added sphere, from the box's planes: its centre moves with its seed.
+  auto reference = [&](const SphereSet& set, size_t k) {
+    const SurfaceSample& seed = set.contacts_of(k)[0];
+    const glm::vec3 c = set.spheres[k].sphere.center + contact_point(box.posed, seed) - contact_point(box.rest, seed);
+    return set.spheres[k].sphere.radius - SquashedBox::posed_depth(c);
+  };
+  SphereSet plain;
+  ASSERT_TRUE(close_gaps(caster, query, samples, o, SphereSet{}, plain).ok());
+  float plain_worst = 0.0f;
+  for (size_t k = 0; k < plain.spheres.size(); ++k) plain_worst = std::max(plain_worst, reference(plain, k));
+  EXPECT_GT(plain_worst, kCap + kEpsilon);  // unpriced, the half-thickness balls stick out by ~0.1
+
+  o.posed = posed;
+  o.max_posed_overhang = kCap;
+  SphereSet priced;
+  auto stats = close_gaps(caster, query, samples, o, SphereSet{}, priced);
+  ASSERT_TRUE(stats.ok()) << stats.error().message;
+  EXPECT_GE(stats.value().coverage_after, 0.9);
+  uint32_t flat = 0;
+  for (size_t k = 0; k < priced.spheres.size(); ++k) {
+    const Sphere& s = priced.spheres[k].sphere;
+    const float bound = reference(priced, k);
+    EXPECT_NEAR(posed_overhang_bound(box.rest, priced.contacts_of(k)[0], s, posed[0]), bound, 1e-5f) << k;
+    EXPECT_LE(bound, kCap + kEpsilon) << k;
+    // Seeds on the top or bottom face away from the sides: the centre lies r* from that face.
+    const glm::vec3 seed = contact_point(box.rest, priced.contacts_of(k)[0]);
+    if (std::abs(seed.y) < 0.19f || std::abs(seed.x) > 0.7f || std::abs(seed.z) > 0.7f) continue;
+    ++flat;
+    EXPECT_NEAR(std::abs(seed.y - s.center.y), 0.5f * (0.3f + kCap), 1e-4f) << k;
+  }
+  EXPECT_GT(flat, 0u);
+
+  SphereSet again;
+  ASSERT_TRUE(close_gaps(caster, query, samples, o, SphereSet{}, again).ok());
+  ASSERT_EQ(again.spheres.size(), priced.spheres.size());
+  EXPECT_EQ(std::memcmp(again.spheres.data(), priced.spheres.data(), priced.spheres.size() * sizeof(FittedSphere)), 0);
+}
+
+// fit_body with posed positions: the same spheres bit for bit on every run, the default fit's
+// without them, and bad posed input refused by name.
+TEST(PosedOverhang, BodyFitWithPosesIsDeterministicAndChecksItsInput) {
+  const SquashedBox box;  // a posed copy of the wrong mesh (8 vertices)
+  const TriangleMesh m = capsule();
+  const std::vector<uint32_t> labels(m.triangles.size(), 0);
+  BodyFitOptions o;
+  TriangleMesh bent = m;
+  for (glm::vec3& p : bent.positions)
+    if (p.x > 0.0f)
+      p = glm::vec3(p.x * std::cos(0.6f) - p.y * std::sin(0.6f), p.x * std::sin(0.6f) + p.y * std::cos(0.6f), p.z);
+  o.posed_positions = {bent.positions};
+  o.posed_overhang = 0.01f;
+  const BodyFit a = fit(m, labels, one_region(m), o), b = fit(m, labels, one_region(m), o);
+  ASSERT_EQ(a.set.spheres.size(), b.set.spheres.size());
+  EXPECT_EQ(std::memcmp(a.set.spheres.data(), b.set.spheres.data(), a.set.spheres.size() * sizeof(FittedSphere)), 0);
+  o.posed_overhang = 0.0f;  // off: the rest-pose fit
+  const BodyFit off = fit(m, labels, one_region(m), o), plain = fit(m, labels, one_region(m), BodyFitOptions{});
+  ASSERT_EQ(off.set.spheres.size(), plain.set.spheres.size());
+  EXPECT_EQ(std::memcmp(off.set.spheres.data(), plain.set.spheres.data(), off.set.spheres.size() * sizeof(FittedSphere)),
+            0);
+  o.posed_overhang = 0.01f;
+  o.posed_positions = {box.posed.positions};
+  auto r = fit_body(m, labels, one_region(m), o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("posed positions[0]"), std::string::npos) << r.error().message;
+  o.posed_overhang = std::nanf("");
+  r = fit_body(m, labels, one_region(m), o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("posed overhang"), std::string::npos) << r.error().message;
+}
+
 }  // namespace
 }  // namespace spherig

@@ -11,6 +11,7 @@
 #include "skinning/humanoid_fixture.h"
 #include "spherig/character_refit.h"
 #include "spherig/metrics.h"
+#include "spherig/pose_sampler.h"
 #include "spherig/skinning.h"
 #include "spherig/surface_sampling.h"
 
@@ -66,6 +67,9 @@ TEST(PoseAwareFit, MeasuresEveryCandidateAndKeepsTheBest) {
     CharacterFitOptions options;
     options.torso_per_level = c.torso_per_level;
     options.body.rays = c.rays;
+    // Each candidate is fitted against the sampled frames' posed meshes.
+    options.body.posed_positions = sampled_poses(character, o.frames_per_clip);
+    options.body.posed_overhang = o.gap_posed_overhang;
     const CharacterFit plain = fit_character(character, options).value();
     const auto [coverage, hausdorff] = worst_by_runtime(character, plain, o);
     // The same frames and samples; the runtime's packed skin rounds like skin_positions.
@@ -98,6 +102,33 @@ TEST(PoseAwareFit, MeasuresEveryCandidateAndKeepsTheBest) {
       EXPECT_LE(best.worst_hausdorff / best.rest_hausdorff, c.worst_hausdorff / c.rest_hausdorff);
     }
   }
+}
+
+// The posed meshes are the clips' frames, both ends included (against skinned_mesh of a pose
+// sampled independently), and the whole choice gives the same spheres bit for bit on every run.
+TEST(PoseAwareFit, SampledPosesAreTheClipsFramesAndTheChoiceIsDeterministic) {
+  const Character& character = test::humanoid_character();
+  const auto poses = sampled_poses(character, 3);
+  ASSERT_EQ(poses.size(), 3 * character.clips.size());
+  Pose pose = make_pose(character);
+  for (size_t c = 0; c < character.clips.size(); ++c) {
+    const Clip& clip = character.clips[c];
+    for (uint32_t k = 0; k < 3; ++k) {
+      sample_pose(character, &clip, clip.start + 0.5f * clip.duration * float(k), TimeWrap::kClamp, pose);
+      const TriangleMesh posed = skinned_mesh(character, pose.skinning);
+      ASSERT_EQ(poses[3 * c + k].size(), posed.positions.size());
+      const size_t bytes = posed.positions.size() * sizeof(glm::vec3);
+      EXPECT_EQ(std::memcmp(poses[3 * c + k].data(), posed.positions.data(), bytes), 0) << c << " " << k;
+    }
+  }
+  EXPECT_TRUE(sampled_poses(character, 1).empty());
+  PoseAwareFitOptions o = quick();
+  o.torso_candidates = {{2, 80}};
+  const PoseAwareFit a = fit_character_in_poses(character, CharacterFitOptions{}, o).value();
+  const PoseAwareFit b = fit_character_in_poses(character, CharacterFitOptions{}, o).value();
+  ASSERT_EQ(a.fit.body.set.spheres.size(), b.fit.body.set.spheres.size());
+  EXPECT_EQ(std::memcmp(a.fit.body.set.spheres.data(), b.fit.body.set.spheres.data(),
+                        a.fit.body.set.spheres.size() * sizeof(FittedSphere)), 0);
 }
 
 TEST(PoseAwareFit, WithoutClipsItIsThePlainFit) {

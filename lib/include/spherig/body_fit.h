@@ -55,6 +55,14 @@ struct BodyFitOptions {
   float polish_weight = 0.4f;
   uint32_t polish_sweeps = 2;       // passes of that search over the whole set
   bool tighten = true;              // at the end, shrink radii as far as coverage and defining points allow
+  // Posed copies of the mesh's positions (the same triangles: e.g. skinned frames of the
+  // character's clips, filled by skinning/pose_aware_fit), with gap_fill: level spheres and
+  // spares that, bound and refitted on a copy, stick out of it by more than posed_overhang
+  // (fraction of D) shrink first (trim_posed_overhang); gap candidates are shrunk or dropped until,
+  // following their touched triangle, none does (GapFillOptions::posed), and polish keeps gap
+  // spheres so (PolishOptions::posed). Empty or 0 = off: the rest-pose fit, bit for bit.
+  std::vector<std::vector<glm::vec3>> posed_positions;
+  float posed_overhang = 0.0f;
   // Called with the share of the fit done, in [0, 1], rising, from the calling thread (e.g. a
   // progress bar); empty = none. It must not touch the fit's inputs.
   std::function<void(double)> progress;
@@ -84,7 +92,7 @@ struct BodyFit {
   uint32_t refill_rounds = 0;            // refill rounds that raised coverage (and were kept)
   uint32_t polished = 0;                 // spheres moved by polish_spheres
   uint32_t tightened = 0;                // spheres shrunk by tighten_radii
-  uint32_t trimmed = 0;                  // level spheres shrunk for overhang
+  uint32_t trimmed = 0;                  // level spheres shrunk for overhang (at rest, then posed: some twice)
   uint32_t dropped = 0;                  // level spheres removed by trimming
   double sample_coverage_levels = 0.0;   // gap-sample coverage after the levels
   double sample_coverage_final = 0.0;    // and at the end

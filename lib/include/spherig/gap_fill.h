@@ -46,6 +46,12 @@ struct GapFillOptions {
   // Times a seed moves to the sample nearest the middle of the uncovered patch around it,
   // each giving another medial ball (and its inflations) as a candidate.
   uint32_t shifts = 0;
+  // Queries on posed copies of the mesh (the same triangles, e.g. skinned clip frames): a
+  // medial candidate whose posed_overhang_bound exceeds max_posed_overhang on any of them is
+  // shrunk (along its seed's normal, still tangent there) until it does not, and its inflations
+  // that would exceed it are dropped. Empty = the rest pose only. Spares are not priced.
+  std::span<const MeshQuery> posed;
+  float max_posed_overhang = 0.0f;  // model units; used when `posed` is not empty
 };
 
 struct GapFillStats {
@@ -59,11 +65,22 @@ struct GapFillStats {
 // same samples, caster, query, spares and options (the refill rounds): a sample often seeds
 // again. NaN: not yet known.
 struct MedialCache {
-  std::vector<float> radius;  // medial radius per sample
+  std::vector<float> radius;  // medial radius per sample (shrunk for the posed copies, if any)
+  std::vector<float> posed;   // that ball's largest posed_overhang_bound over the posed copies
   // Outside-volume price per candidate: sample i's medial ball inflated by inflation[v] at
   // i * inflation.size() + v, then the spares.
   std::vector<float> cost;
 };
+
+// How far gap sphere `s`, grown from `touched` (a point of `bind_mesh`), may stick out of
+// `posed` (the same triangles, posed) once it follows the touched triangle's frame (edge, in-plane
+// normal, face normal) with its radius kept, as the tangent rule of sphere_binding.h moves it:
+// r - distance(c', posed surface) for a moved centre c' inside the posed mesh, r + distance when
+// outside. No point of the ball is farther outside (a segment from c' crosses the surface at
+// least distance(c') from c'). With `posed` built on bind_mesh itself c' = c bit for bit, so it
+// is the rest bound r - distance(c) that polish_spheres keeps.
+float posed_overhang_bound(const TriangleMesh& bind_mesh, const SurfaceSample& touched, const Sphere& s,
+                           const MeshQuery& posed);
 
 // Adds spheres to `set` (appended) by greedy set cover of the uncovered samples. Candidates
 // are the `spares` (e.g. the spheres of disk levels that level selection passed over; added
@@ -108,6 +125,11 @@ struct PolishOptions {
   uint32_t moves_per_step = 8; // improving moves per sphere and step size, at most
   uint32_t sweeps = 1;         // passes over the whole set (each sphere in set order per pass)
   uint64_t seed = 4;           // of the outside-shell points (below)
+  // Posed copies of the mesh (as GapFillOptions::posed): a gap sphere's move also keeps its
+  // first defining point (the touched sample its tangent rule follows) inside and its largest
+  // posed_overhang_bound within max(max_posed_overhang, its bound on entry). Empty = off.
+  std::span<const MeshQuery> posed;
+  float max_posed_overhang = 0.0f;  // model units
 };
 
 struct PolishStats {

@@ -5,8 +5,10 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 
 #include "spherig/mesh.h"
+#include "spherig/result.h"
 #include "spherig/sphere_set.h"
 
 namespace spherig {
@@ -24,5 +26,15 @@ struct TrimStats {
 // the limit (a few steps). Defining points left outside are dropped from its definition; a
 // sphere left with none is removed. Gap spheres are untouched. Order is kept.
 TrimStats trim_overhang(const TriangleMesh& mesh, const MeshQuery& query, float max_overhang, SphereSet& set);
+
+// The same for posed copies of `mesh` (queries on the same triangles, e.g. skinned clip frames),
+// as the runtime will see them: the set is bound (default BindOptions) and refitted closed-form
+// on each copy, and every level sphere whose refitted sphere r' sticks out of some copy by more
+// than max_overhang by the bound r' - distance(c') (r' + distance for a centre outside) shrinks
+// about its rest centre by the largest excess; defining points left outside leave its
+// definition (a sphere left with none is removed) and the set is bound again, at most `rounds`
+// times. Gap spheres are untouched. Errors: whatever bind_spheres or refit_spheres reports.
+Result<TrimStats> trim_posed_overhang(const TriangleMesh& mesh, std::span<const MeshQuery> posed, float max_overhang,
+                                      uint32_t rounds, SphereSet& set);
 
 }  // namespace spherig

@@ -7,8 +7,10 @@
 // Hausdorff <= 1.5 x rest), then (short of both) has the lowest worst Hausdorff over rest, wins;
 // ties keep the earlier candidate, so a default fit that meets every goal stays. Candidates
 // that miss issue 4's rest goals (coverage(0.5 %) >= 99.5 %, Hausdorff <= 2.5 % D) lose to any
-// that meets them. Deterministic (every step is); costs one fit and a few measured frames per
-// candidate.
+// that meets them. Each candidate's fit also sees the sampled frames' posed meshes
+// (gap_posed_overhang): its gap and level spheres are shrunk where, moved as the runtime will move
+// them, they would stick out of those meshes (docs/refit.md "Session 8"). Deterministic (every
+// step is); costs one fit and a few measured frames per candidate.
 #pragma once
 
 #include <cstdint>
@@ -28,6 +30,11 @@ struct PoseAwareFitOptions {
   std::vector<std::pair<uint32_t, uint32_t>> torso_candidates = {{2, 80}, {3, 81}, {4, 80}, {5, 80}};
   uint32_t frames_per_clip = 16;    // sampled evenly over each clip, both ends included (>= 2)
   uint32_t surface_samples = 20000;  // per measured frame (METRICS.md uses 100,000 for reports)
+  // Every candidate is fitted against the same sampled frames (sampled_poses): no gap or level
+  // sphere meant to stick out of a sampled posed mesh by more than this (fraction of D;
+  // BodyFitOptions::posed_overhang), unless options.body sets its own. 0 = off (the bind pose
+  // only). 1.45 % of D: CesiumMan's play goals (docs/refit.md "Session 8").
+  float gap_posed_overhang = 0.0145f;
 };
 
 // One candidate's figures on the sampled frames (coverage in %, Hausdorff in % of D).
@@ -44,6 +51,11 @@ struct PoseAwareFit {
   std::vector<PoseAwareCandidate> candidates;  // in the options' order, skipped ones left out (empty: no clips)
   uint32_t chosen = 0;
 };
+
+// The bind mesh's positions skinned at frames_per_clip frames spread evenly over each clip (both
+// ends included), clip by clip: the frames the candidates are measured on and, with
+// gap_posed_overhang, priced on (BodyFitOptions::posed_positions). Empty for frames_per_clip < 2.
+std::vector<std::vector<glm::vec3>> sampled_poses(const Character& character, uint32_t frames_per_clip);
 
 // Fits `character` once per candidate (options otherwise as given) and keeps the best (above).
 // Without clips: fit_character(character, options), no candidates. Errors: no candidate,
