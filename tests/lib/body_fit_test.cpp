@@ -717,6 +717,52 @@ TEST(PosedOverhang, GapBallsWhosePosedOverhangIsLargerLoseToSmallerOnes) {
   EXPECT_EQ(std::memcmp(again.spheres.data(), priced.spheres.data(), priced.spheres.size() * sizeof(FittedSphere)), 0);
 }
 
+// Polish given the posed copy moves gap spheres only where their touched sample stays inside and
+// their posed bound (by the box's planes, as above) within max(limit, its bound on entry).
+TEST(PosedOverhang, PolishKeepsGapSpheresWithinTheirPosedBound) {
+  const SquashedBox box;
+  const std::vector<uint32_t> labels(box.rest.triangles.size(), 0);
+  const CoverageSamples samples = coverage_samples(box.rest, labels, 4000, 5).value();
+  const RayCaster caster = RayCaster::create(box.rest, labels).value();
+  const MeshQuery query = MeshQuery::build(box.rest).value();
+  std::vector<MeshQuery> posed;
+  posed.push_back(MeshQuery::build(box.posed).value());
+  constexpr float kCap = 0.02f;
+  GapFillOptions o;
+  o.epsilon = 0.01f;
+  o.coverage_target = 0.9f;
+  o.posed = posed;
+  o.max_posed_overhang = kCap;
+  SphereSet set;
+  ASSERT_TRUE(close_gaps(caster, query, samples, o, SphereSet{}, set).ok());
+  auto bound = [&](const SphereSet& s, size_t k) {
+    const SurfaceSample& seed = s.contacts_of(k)[0];
+    const glm::vec3 c = s.spheres[k].sphere.center + contact_point(box.posed, seed) - contact_point(box.rest, seed);
+    return s.spheres[k].sphere.radius - SquashedBox::posed_depth(c);
+  };
+  std::vector<float> entry;
+  for (size_t k = 0; k < set.spheres.size(); ++k) entry.push_back(bound(set, k));
+  const SphereSet before = set;
+  PolishOptions po;
+  po.epsilon = 0.0085f;
+  po.max_overhang = 0.03f;
+  po.outside_price = 0.4f * float(samples.points.size()) / 1.6f;
+  po.first_step = 0.01f;
+  po.posed = posed;
+  po.max_posed_overhang = kCap;
+  auto stats = polish_spheres(query, samples, po, set);
+  ASSERT_TRUE(stats.ok()) << stats.error().message;
+  EXPECT_GT(stats.value().moved, 0u);
+  ASSERT_EQ(set.spheres.size(), before.spheres.size());
+  for (size_t k = 0; k < set.spheres.size(); ++k) {
+    // The touched sample stays the first defining point, inside the moved sphere.
+    EXPECT_EQ(std::memcmp(&set.contacts_of(k)[0], &before.contacts_of(k)[0], sizeof(SurfaceSample)), 0) << k;
+    EXPECT_LE(glm::distance(set.spheres[k].sphere.center, contact_point(box.rest, set.contacts_of(k)[0])),
+              set.spheres[k].sphere.radius) << k;
+    EXPECT_LE(bound(set, k), std::max(kCap, entry[k]) + 1e-5f) << k;
+  }
+}
+
 // fit_body with posed positions: the same spheres bit for bit on every run, the default fit's
 // without them, and bad posed input refused by name.
 TEST(PosedOverhang, BodyFitWithPosesIsDeterministicAndChecksItsInput) {
