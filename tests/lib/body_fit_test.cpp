@@ -782,8 +782,8 @@ TEST(PosedOverhang, BodyFitWithPosesIsDeterministicAndChecksItsInput) {
   o.posed_overhang = 0.0f;  // off: the rest-pose fit
   const BodyFit off = fit(m, labels, one_region(m), o), plain = fit(m, labels, one_region(m), BodyFitOptions{});
   ASSERT_EQ(off.set.spheres.size(), plain.set.spheres.size());
-  EXPECT_EQ(std::memcmp(off.set.spheres.data(), plain.set.spheres.data(), off.set.spheres.size() * sizeof(FittedSphere)),
-            0);
+  const size_t bytes = off.set.spheres.size() * sizeof(FittedSphere);
+  EXPECT_EQ(std::memcmp(off.set.spheres.data(), plain.set.spheres.data(), bytes), 0);
   o.posed_overhang = 0.01f;
   o.posed_positions = {box.posed.positions};
   auto r = fit_body(m, labels, one_region(m), o);
