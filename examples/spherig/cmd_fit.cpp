@@ -77,21 +77,20 @@ int run_fit(const FitCommand& cmd) {
   CharacterFitOptions used = options.value();  // what the file records: the chosen candidate's
   const auto fit_chosen = [&]() -> Result<CharacterFit> {
     if (!cmd.pose_aware) return fit_character(character, fit_options);
-    const PoseAwareFitOptions pose_options;
-    pose_aware["posed_overhang"] = pose_options.gap_posed_overhang;
-    auto chosen = fit_character_in_poses(character, fit_options, pose_options);
+    auto chosen = fit_character_in_poses(character, fit_options);
     if (!chosen) return chosen.error();
     PoseAwareFit& p = chosen.value();
     for (size_t i = 0; i < p.candidates.size(); ++i) {
       const PoseAwareCandidate& c = p.candidates[i];
       pose_aware["candidates"].push_back({{"torso_per_level", c.torso_per_level}, {"rays", c.rays},
+                                          {"posed_overhang", c.posed_overhang},
                                           {"rest_coverage", c.rest_coverage}, {"rest_hausdorff", c.rest_hausdorff},
                                           {"worst_coverage", c.worst_coverage},
                                           {"worst_hausdorff", c.worst_hausdorff}, {"play_goals", c.play_goals},
                                           {"chosen", i == p.chosen}});
-      std::printf("pose-aware candidate torso=%u rays %u: rest %.2f %% / %.3f, sampled frames worst %.2f %% / %.3f "
-                  "(%u of 2 play goals)%s\n",
-                  c.torso_per_level, c.rays, c.rest_coverage, c.rest_hausdorff, c.worst_coverage, c.worst_hausdorff,
+      std::printf("pose-aware candidate torso=%u rays %u posed overhang %.2f %%: rest %.2f %% / %.3f, sampled frames "
+                  "worst %.2f %% / %.3f (%u of 2 play goals)%s\n",
+                  c.torso_per_level, c.rays, 100.0 * c.posed_overhang, c.rest_coverage, c.rest_hausdorff, c.worst_coverage, c.worst_hausdorff,
                   c.play_goals, i == p.chosen ? "  <- chosen" : "");
     }
     if (!p.candidates.empty()) {
@@ -265,9 +264,9 @@ void add_fit_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--binding", c->binding, "binary binding file (default: the output with extension .sphb)");
   cmd->add_flag("--pose-aware", c->pose_aware,
                 "fit the torso with p = 2, 3, 4, 5 (rays 80, 81, 80, 80; the rays and the torso's p replace --rays and "
-                "--per-level's), each with its gap and level spheres kept within 1.45 % D of those 16 frames' posed "
-                "meshes, and keep the one that best meets the play goals on 16 frames of every clip "
-                "(docs/refit.md sessions 7, 8)");
+                "--per-level's), each in the bind pose only and with its gap and level spheres kept within 1.45 % D "
+                "of the posed meshes of 16 frames of every clip, and keep the one that best meets the play goals on "
+                "those frames (docs/refit.md sessions 7, 8)");
   cmd->callback([c, &exit_code] { exit_code = run_fit(*c); });
 }
 

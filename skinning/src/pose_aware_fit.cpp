@@ -102,7 +102,8 @@ std::vector<std::vector<glm::vec3>> sampled_poses(const Character& character, ui
 
 Result<PoseAwareFit> fit_character_in_poses(const Character& character, const CharacterFitOptions& options,
                                             const PoseAwareFitOptions& pose_options) {
-  if (pose_options.torso_candidates.empty()) return Error{"pose-aware fit: no candidate"};
+  if (pose_options.torso_candidates.empty() || pose_options.posed_overhangs.empty())
+    return Error{"pose-aware fit: no candidate"};
   if (pose_options.frames_per_clip < 2) return Error{"pose-aware fit: frames_per_clip must be >= 2"};
   if (pose_options.surface_samples == 0) return Error{"pose-aware fit: surface_samples must be > 0"};
   PoseAwareFit out;
@@ -114,29 +115,35 @@ Result<PoseAwareFit> fit_character_in_poses(const Character& character, const Ch
   }
   auto samples = sample_surface(character.bind_mesh, pose_options.surface_samples, MetricsOptions{}.surface_seed);
   if (!samples) return samples.error();
-  CharacterFitOptions base = options;
-  if (pose_options.gap_posed_overhang > 0.0f && base.body.posed_overhang == 0.0f) {
-    base.body.posed_overhang = pose_options.gap_posed_overhang;
-    base.body.posed_positions = sampled_poses(character, pose_options.frames_per_clip);
-  }
-  for (size_t i = 0; i < pose_options.torso_candidates.size(); ++i) {
-    CharacterFitOptions o = base;
-    std::tie(o.torso_per_level, o.body.rays) = pose_options.torso_candidates[i];
+  // The sampled frames' posed meshes, for the candidates priced on them.
+  std::vector<std::vector<glm::vec3>> poses;
+  if (std::any_of(pose_options.posed_overhangs.begin(), pose_options.posed_overhangs.end(),
+                  [](float h) { return h != 0.0f; }))
+    poses = sampled_poses(character, pose_options.frames_per_clip);
+  const size_t count = pose_options.posed_overhangs.size() * pose_options.torso_candidates.size();
+  for (size_t i = 0; i < count; ++i) {
+    CharacterFitOptions o = options;
+    const float limit = pose_options.posed_overhangs[i / pose_options.torso_candidates.size()];
+    std::tie(o.torso_per_level, o.body.rays) = pose_options.torso_candidates[i % pose_options.torso_candidates.size()];
+    o.body.posed_overhang = limit;
+    o.body.posed_positions = limit != 0.0f ? poses : std::vector<std::vector<glm::vec3>>{};
     // The rays are every region's: a candidate the limbs' p does not divide is no candidate.
     if (o.limb_per_level == 0 || o.body.rays % o.limb_per_level != 0) continue;
     // One bar over every candidate: this fit reports within its share.
     if (options.body.progress) {
-      const double share = 1.0 / double(pose_options.torso_candidates.size());
+      const double share = 1.0 / double(count);
       o.body.progress = [&options, share, i](double done) { options.body.progress(share * (double(i) + done)); };
     }
     auto fit = fit_character(character, o);
     if (!fit)
       return Error{"pose-aware fit: candidate torso=" + std::to_string(o.torso_per_level) + " rays " +
-                   std::to_string(o.body.rays) + ": " + fit.error().message};
+                   std::to_string(o.body.rays) + " posed overhang " + std::to_string(limit) + ": " +
+                   fit.error().message};
     auto c = evaluate(character, fit.value(), samples.value(), pose_options);
     if (!c) return c.error();
     c.value().torso_per_level = o.torso_per_level;
     c.value().rays = o.body.rays;
+    c.value().posed_overhang = limit;
     if (out.candidates.empty() || better(c.value(), out.candidates[out.chosen])) {
       out.chosen = uint32_t(out.candidates.size());
       out.fit = std::move(fit).value();

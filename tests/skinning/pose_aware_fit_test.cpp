@@ -3,6 +3,7 @@
 // fit equal to a plain fit with its settings, the choice by the documented order, no clips.
 #include "spherig/pose_aware_fit.h"
 
+#include <cmath>
 #include <cstring>
 #include <string>
 
@@ -58,18 +59,20 @@ TEST(PoseAwareFit, MeasuresEveryCandidateAndKeepsTheBest) {
   auto got = fit_character_in_poses(character, CharacterFitOptions{}, o);
   ASSERT_TRUE(got.ok()) << got.error().message;
   const PoseAwareFit& p = got.value();
-  ASSERT_EQ(p.candidates.size(), 2u);
-  ASSERT_LT(p.chosen, 2u);
+  const size_t torsos = o.torso_candidates.size();
+  ASSERT_EQ(p.candidates.size(), torsos * o.posed_overhangs.size());
+  ASSERT_LT(p.chosen, p.candidates.size());
   for (size_t i = 0; i < p.candidates.size(); ++i) {
     const PoseAwareCandidate& c = p.candidates[i];
-    EXPECT_EQ(c.torso_per_level, o.torso_candidates[i].first);
-    EXPECT_EQ(c.rays, o.torso_candidates[i].second);
+    EXPECT_EQ(c.torso_per_level, o.torso_candidates[i % torsos].first);
+    EXPECT_EQ(c.rays, o.torso_candidates[i % torsos].second);
+    EXPECT_EQ(c.posed_overhang, o.posed_overhangs[i / torsos]);
     CharacterFitOptions options;
     options.torso_per_level = c.torso_per_level;
     options.body.rays = c.rays;
-    // Each candidate is fitted against the sampled frames' posed meshes.
-    options.body.posed_positions = sampled_poses(character, o.frames_per_clip);
-    options.body.posed_overhang = o.gap_posed_overhang;
+    // The priced candidates are fitted against the sampled frames' posed meshes.
+    if (c.posed_overhang > 0.0f) options.body.posed_positions = sampled_poses(character, o.frames_per_clip);
+    options.body.posed_overhang = c.posed_overhang;
     const CharacterFit plain = fit_character(character, options).value();
     const auto [coverage, hausdorff] = worst_by_runtime(character, plain, o);
     // The same frames and samples; the runtime's packed skin rounds like skin_positions.
@@ -157,6 +160,11 @@ TEST(PoseAwareFit, RejectsBadOptionsNamingThem) {
   EXPECT_NE(r.error().message.find("candidate torso=3 rays 80"), std::string::npos) << r.error().message;
   o.torso_candidates.clear();
   EXPECT_FALSE(fit_character_in_poses(character, CharacterFitOptions{}, o).ok());
+  o = quick();
+  o.posed_overhangs = {std::nanf("")};
+  r = fit_character_in_poses(character, CharacterFitOptions{}, o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("posed overhang"), std::string::npos) << r.error().message;
 }
 
 }  // namespace

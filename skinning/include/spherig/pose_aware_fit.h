@@ -7,8 +7,8 @@
 // Hausdorff <= 1.5 x rest), then (short of both) has the lowest worst Hausdorff over rest, wins;
 // ties keep the earlier candidate, so a default fit that meets every goal stays. Candidates
 // that miss issue 4's rest goals (coverage(0.5 %) >= 99.5 %, Hausdorff <= 2.5 % D) lose to any
-// that meets them. Each candidate's fit also sees the sampled frames' posed meshes
-// (gap_posed_overhang): its gap and level spheres are shrunk where, moved as the runtime will move
+// that meets them. Each candidate is also fitted against the sampled frames' posed meshes
+// (posed_overhangs): its gap and level spheres are shrunk where, moved as the runtime will move
 // them, they would stick out of those meshes (docs/refit.md "Session 8"). Deterministic (every
 // step is); costs one fit and a few measured frames per candidate.
 #pragma once
@@ -30,16 +30,18 @@ struct PoseAwareFitOptions {
   std::vector<std::pair<uint32_t, uint32_t>> torso_candidates = {{2, 80}, {3, 81}, {4, 80}, {5, 80}};
   uint32_t frames_per_clip = 16;    // sampled evenly over each clip, both ends included (>= 2)
   uint32_t surface_samples = 20000;  // per measured frame (METRICS.md uses 100,000 for reports)
-  // Every candidate is fitted against the same sampled frames (sampled_poses): no gap or level
-  // sphere meant to stick out of a sampled posed mesh by more than this (fraction of D;
-  // BodyFitOptions::posed_overhang), unless options.body sets its own. 0 = off (the bind pose
-  // only). 1.45 % of D: CesiumMan's play goals (docs/refit.md "Session 8").
-  float gap_posed_overhang = 0.0145f;
+  // Each torso candidate is fitted once per entry, in this order: 0 = in the bind pose only,
+  // else against the sampled frames' posed meshes (sampled_poses), no gap or level sphere meant
+  // to stick out of them by more than this (fraction of D; BodyFitOptions::posed_overhang). The
+  // unpriced fits come first, so a tie keeps them (the humanoid's default, the Fox's rest
+  // goals); 1.45 % of D gives CesiumMan its play goals (docs/refit.md "Session 8").
+  std::vector<float> posed_overhangs = {0.0f, 0.0145f};
 };
 
 // One candidate's figures on the sampled frames (coverage in %, Hausdorff in % of D).
 struct PoseAwareCandidate {
   uint32_t torso_per_level = 0, rays = 0;
+  float posed_overhang = 0;  // the entry of posed_overhangs it was fitted with
   double rest_coverage = 0, rest_hausdorff = 0;    // the rest spheres on the bind mesh
   double worst_coverage = 0, worst_hausdorff = 0;  // over the sampled frames
   bool rest_goals = false;  // coverage >= 99.5 % and Hausdorff <= 2.5 % D at rest
@@ -48,13 +50,15 @@ struct PoseAwareCandidate {
 
 struct PoseAwareFit {
   CharacterFit fit;                           // the chosen candidate's
-  std::vector<PoseAwareCandidate> candidates;  // in the options' order, skipped ones left out (empty: no clips)
+  // In the options' order (posed_overhangs outer, torso_candidates inner), skipped ones left out
+  // (empty: no clips).
+  std::vector<PoseAwareCandidate> candidates;
   uint32_t chosen = 0;
 };
 
 // The bind mesh's positions skinned at frames_per_clip frames spread evenly over each clip (both
-// ends included), clip by clip: the frames the candidates are measured on and, with
-// gap_posed_overhang, priced on (BodyFitOptions::posed_positions). Empty for frames_per_clip < 2.
+// ends included), clip by clip: the frames the candidates are measured on and, with a
+// posed_overhangs entry, priced on (BodyFitOptions::posed_positions). Empty for frames_per_clip < 2.
 std::vector<std::vector<glm::vec3>> sampled_poses(const Character& character, uint32_t frames_per_clip);
 
 // Fits `character` once per candidate (options otherwise as given) and keeps the best (above).
