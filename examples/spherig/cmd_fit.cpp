@@ -90,8 +90,8 @@ int run_fit(const FitCommand& cmd) {
                                           {"chosen", i == p.chosen}});
       std::printf("pose-aware candidate torso=%u rays %u posed overhang %.2f %%: rest %.2f %% / %.3f, sampled frames "
                   "worst %.2f %% / %.3f (%u of 2 play goals)%s\n",
-                  c.torso_per_level, c.rays, 100.0 * c.posed_overhang, c.rest_coverage, c.rest_hausdorff, c.worst_coverage, c.worst_hausdorff,
-                  c.play_goals, i == p.chosen ? "  <- chosen" : "");
+                  c.torso_per_level, c.rays, 100.0 * c.posed_overhang, c.rest_coverage, c.rest_hausdorff,
+                  c.worst_coverage, c.worst_hausdorff, c.play_goals, i == p.chosen ? "  <- chosen" : "");
     }
     if (!p.candidates.empty()) {
       used.torso_per_level = p.candidates[p.chosen].torso_per_level;
