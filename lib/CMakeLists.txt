@@ -12,6 +12,7 @@ add_library(spherig_core
   src/float_sphere.cpp
   src/level_selection.cpp
   src/gap_fill.cpp
+  src/outside_shell.cpp
   src/sphere_trim.cpp
   src/body_fit.cpp
   src/collision_filter.cpp
