@@ -13,6 +13,7 @@ add_library(spherig_core
   src/level_selection.cpp
   src/gap_fill.cpp
   src/outside_shell.cpp
+  src/union_descent.cpp
   src/sphere_trim.cpp
   src/body_fit.cpp
   src/collision_filter.cpp

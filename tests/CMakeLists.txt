@@ -40,6 +40,7 @@ if(SPHERIG_TESTS)
       lib/sphere_fit_test.cpp
       lib/level_selection_test.cpp
       lib/body_fit_test.cpp
+      lib/union_descent_test.cpp
       lib/sphere_trim_test.cpp
       lib/collision_filter_test.cpp
       lib/sphere_collider_test.cpp

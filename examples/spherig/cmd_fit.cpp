@@ -170,9 +170,9 @@ int run_fit(const FitCommand& cmd) {
                                  {"low", spec.axis.low}, {"high", spec.axis.high}}}});
   }
   doc["regions"] = regions;
-  std::printf("  spheres: %zu (%u from levels, %u of them trimmed, %u dropped; %u gap spheres; %u removed for the budget, %u refill rounds, %u polished, %u radii tightened; budget %u)\n",
+  std::printf("  spheres: %zu (%u from levels, %u of them trimmed, %u dropped; %u gap spheres; %u removed for the budget, %u refill rounds, %u polished, %u descended, %u radii tightened; budget %u)\n",
               set.spheres.size(), fit.body.level_spheres, fit.body.trimmed, fit.body.dropped, fit.body.gap_spheres,
-              fit.body.removed_for_budget, fit.body.refill_rounds, fit.body.polished, fit.body.tightened,
+              fit.body.removed_for_budget, fit.body.refill_rounds, fit.body.polished, fit.body.descended, fit.body.tightened,
               fit.body.max_spheres);
   std::printf("  fit %.3f s (CPU %.3f s)\n", fit_clock.wall(), fit_clock.cpu());
 

@@ -41,6 +41,7 @@ void add_fit_arguments(CLI::App& cmd, FitArguments& a) {
                  "budget: N overall (0 = none), region=M per region, or both (N,torso=8); default " +
                      std::to_string(kDefaultMaxSpheres) + " overall, or one per region if there are more");
   cmd.add_flag("!--no-gap-fill", a.gap_fill, "keep only the paper's level spheres");
+  cmd.add_flag("!--no-descent", a.descent, "no joint descent on the spheres after polish (union_descent.h)");
   cmd.add_option("--coverage-target", a.coverage_target, "share of the surface the gap pass covers")
       ->capture_default_str();
   cmd.add_option("--max-overhang", a.max_overhang,
@@ -89,6 +90,7 @@ Result<CharacterFitOptions> parse_fit_arguments(const FitArguments& a) {
     else o.region_budgets.emplace_back(part.substr(0, eq), n);
   }
   o.body.gap_fill = a.gap_fill;
+  if (!a.descent) o.body.descent_steps = 0;
   if (!(a.coverage_target >= 0.0 && a.coverage_target <= 1.0))
     return Error{"--coverage-target must be in [0, 1], got " + std::to_string(a.coverage_target)};
   o.body.coverage_target = float(a.coverage_target);
@@ -107,6 +109,7 @@ nlohmann::json fit_parameters_json(const FitArguments& a, const CharacterFitOpti
           {"method", a.method},
           {"pd", o.body.pd},
           {"gap_fill", o.body.gap_fill},
+          {"descent_steps", o.body.descent_steps},
           {"coverage_target", o.body.coverage_target},
           {"coverage_epsilon", o.body.coverage_epsilon},
           {"max_overhang", o.body.max_overhang},

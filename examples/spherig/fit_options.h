@@ -20,11 +20,12 @@ struct FitArguments {
   double pd = 0.3;
   std::string max_spheres;             // "N" (0 = none), "N,region=M,...", "region=M,..."; no N: kDefaultBudget
   bool gap_fill = true;
+  bool descent = true;
   double coverage_target = 0.997;
   double max_overhang = 0.01;          // fraction of D; 0 = no trimming
 };
 
-// Adds --rays, --delta, --per-level, --method, --pd, --max-spheres, --no-gap-fill,
+// Adds --rays, --delta, --per-level, --method, --pd, --max-spheres, --no-gap-fill, --no-descent,
 // --coverage-target, --max-overhang to `cmd`.
 void add_fit_arguments(CLI::App& cmd, FitArguments& args);
 

@@ -17,6 +17,7 @@
 #include "spherig/ray_caster.h"
 #include "spherig/sphere_fit.h"
 #include "spherig/sphere_trim.h"
+#include "spherig/union_descent.h"
 
 namespace spherig {
 namespace {
@@ -156,6 +157,8 @@ Status validate_body_fit(std::span<const RegionFitSpec> regions, const BodyFitOp
   if (!(options.coverage_epsilon >= 0.0f) || !std::isfinite(options.coverage_epsilon))
     return Error{"coverage epsilon must be finite and >= 0 (a fraction of D), got " +
                  std::to_string(options.coverage_epsilon)};
+  if (!(options.descent_weight >= 0.0f) || !std::isfinite(options.descent_weight))
+    return Error{"descent weight must be finite and >= 0, got " + std::to_string(options.descent_weight)};
   if (options.gap_samples < 1 || options.gap_samples > kMaxGapSamples)
     return Error{"gap samples must be in [1, " + std::to_string(kMaxGapSamples) + "], got " +
                  std::to_string(options.gap_samples)};
@@ -264,10 +267,11 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
     // The greedy cover and the refill rounds only choose among candidates; within the budget,
     // moving and resizing the chosen spheres covers more for less outside volume. Counted
     // within 85 % of epsilon for the margin tighten_radii keeps (below).
-    if (budget > 0 && options.polish_weight > 0.0f && body_volume > 0.0 &&
-        fit.sample_coverage_final < options.coverage_target) {
+    const bool short_of_target = budget > 0 && body_volume > 0.0 && fit.sample_coverage_final < options.coverage_target;
+    const float polish_epsilon = 0.85f * epsilon;
+    if (short_of_target && options.polish_weight > 0.0f) {
       PolishOptions po;
-      po.epsilon = 0.85f * epsilon;
+      po.epsilon = polish_epsilon;
       po.max_overhang = options.max_overhang * fit.diagonal;
       po.outside_price =
           float(double(options.polish_weight) * double(samples.value().points.size()) / body_volume);
@@ -276,6 +280,25 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
       auto polished = polish_spheres(query.value(), samples.value(), po, fit.set);
       if (!polished) return polished.error();
       fit.polished = polished.value().moved;
+      fit.sample_coverage_final = sample_coverage(samples.value().points, fit.set.spheres, epsilon);
+    }
+    // Polish moves one sphere at a time along the axes; the joint descent moves neighbours
+    // together. Its soft count (from 0.7 epsilon to 1.7 epsilon) keeps a margin below epsilon
+    // as the count within 85 % does (docs/fitting.md "Union descent": measured settings).
+    if (short_of_target && options.descent_steps > 0) {
+      UnionDescentOptions ud;
+      ud.epsilon = polish_epsilon;
+      ud.target = 0.7f * epsilon;
+      ud.ramp = epsilon;
+      ud.band = 0.5f * epsilon;
+      ud.max_overhang = options.max_overhang * fit.diagonal;
+      ud.outside_price =
+          float(double(options.descent_weight) * double(samples.value().points.size()) / body_volume);
+      ud.first_step = 0.25f * epsilon;
+      ud.iterations = options.descent_steps;
+      auto descended = descend_union(query.value(), samples.value(), ud, fit.set);
+      if (!descended) return descended.error();
+      fit.descended = descended.value().moved;
       fit.sample_coverage_final = sample_coverage(samples.value().points, fit.set.spheres, epsilon);
     }
   }

@@ -1,6 +1,6 @@
 // The outside shell: a Monte Carlo estimate of the volume a sphere set puts outside the body
 // within a given distance of its surface, drawn from the gap pass's surface samples (internal to
-// lib/: polish_spheres prices outside volume on it).
+// lib/: polish_spheres and descend_union price outside volume on it).
 #pragma once
 
 #include <cstdint>

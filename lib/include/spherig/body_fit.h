@@ -54,6 +54,10 @@ struct BodyFitOptions {
   // radius (polish_spheres), outside volume priced at this weight (as outside_weight); 0 = off.
   float polish_weight = 0.4f;
   uint32_t polish_sweeps = 2;       // passes of that search over the whole set
+  // Within a budget that stops the gap pass short, after polish: joint descent on every sphere
+  // (descend_union), steps tried (0 = off), outside volume priced at this weight (as outside_weight).
+  uint32_t descent_steps = 32;
+  float descent_weight = 0.16f;
   bool tighten = true;              // at the end, shrink radii as far as coverage and defining points allow
   // Called with the share of the fit done, in [0, 1], rising, from the calling thread (e.g. a
   // progress bar); empty = none. It must not touch the fit's inputs.
@@ -83,6 +87,7 @@ struct BodyFit {
   uint32_t removed_for_budget = 0;
   uint32_t refill_rounds = 0;            // refill rounds that raised coverage (and were kept)
   uint32_t polished = 0;                 // spheres moved by polish_spheres
+  uint32_t descended = 0;                // spheres moved by descend_union
   uint32_t tightened = 0;                // spheres shrunk by tighten_radii
   uint32_t trimmed = 0;                  // level spheres shrunk for overhang
   uint32_t dropped = 0;                  // level spheres removed by trimming
