@@ -56,13 +56,20 @@ void UnionObjective::measure(std::span<const Sphere> spheres, State& m) const {
   m.gap.assign(samples_.points.size(), std::numeric_limits<float>::infinity());
   m.nearest.assign(samples_.points.size(), UINT32_MAX);
   m.inside.assign(shell_.size(), 0);
+  // Points whose squared distance is beyond the padded reach are beyond it for any rounding of
+  // the distance: they need no square root.
   for (uint32_t k = 0; k < spheres.size(); ++k) {
     const Sphere& s = spheres[k];
-    grids_->samples.visit(s.center, kReachPad * (s.radius + reach), [&](uint32_t i, const glm::vec3& p) {
+    const float far = kReachPad * (s.radius + reach), hold = kReachPad * s.radius;
+    grids_->samples.visit(s.center, far, [&](uint32_t i, const glm::vec3& p) {
+      const glm::vec3 e = p - s.center;
+      if (glm::dot(e, e) > far * far) return;
       const float g = gap_of(p, s);
       if (g <= reach && g < m.gap[i]) m.gap[i] = g, m.nearest[i] = k;
     });
-    grids_->shell.visit(s.center, kReachPad * s.radius, [&](uint32_t q, const glm::vec3& p) {
+    grids_->shell.visit(s.center, hold, [&](uint32_t q, const glm::vec3& p) {
+      const glm::vec3 e = p - s.center;
+      if (glm::dot(e, e) > hold * hold) return;
       if (gap_of(p, s) < 0.0f) ++m.inside[q];
     });
   }
@@ -91,8 +98,10 @@ void UnionObjective::gradient(std::span<const Sphere> spheres, const State& m, s
   for (uint32_t k = 0; k < spheres.size(); ++k) {
     const Sphere& s = spheres[k];
     glm::vec4 dv(0.0f);
-    grids_->shell.visit(s.center, kReachPad * (s.radius + band), [&](uint32_t q, const glm::vec3& p) {
+    const float far = kReachPad * (s.radius + band);
+    grids_->shell.visit(s.center, far, [&](uint32_t q, const glm::vec3& p) {
       const glm::vec3 e = p - s.center;
+      if (glm::dot(e, e) > far * far) return;
       const float len = glm::length(e);
       if (!(std::abs(len - s.radius) <= band) || !(len > 0.0f)) return;
       const uint32_t own = len < s.radius ? 1 : 0;
