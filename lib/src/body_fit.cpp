@@ -14,6 +14,7 @@
 #include "spherig/level_selection.h"
 #include "spherig/mesh_query.h"
 #include "spherig/metrics.h"
+#include "spherig/outside_shell.h"
 #include "spherig/ray_caster.h"
 #include "spherig/sphere_fit.h"
 #include "spherig/sphere_trim.h"
@@ -24,6 +25,9 @@ namespace {
 
 // Gap-pass samples: 50 000 by default; 10^7 already costs seconds and ~1 GB of scratch.
 constexpr uint32_t kMaxGapSamples = 10'000'000;
+
+// Seed of the outside shell polish and descent share (PolishOptions' default).
+constexpr uint64_t kShellSeed = PolishOptions{}.seed;
 
 // One level's arc spheres with the slots that define them.
 struct LevelSpheres {
@@ -269,6 +273,10 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
     // within 85 % of epsilon for the margin tighten_radii keeps (below).
     const bool short_of_target = budget > 0 && body_volume > 0.0 && fit.sample_coverage_final < options.coverage_target;
     const float polish_epsilon = 0.85f * epsilon;
+    // Polish and descent price outside volume on the same shell: built once.
+    OutsideShell shell;
+    if (short_of_target && (options.polish_weight > 0.0f || options.descent_steps > 0))
+      shell = outside_shell(samples.value(), std::max(options.max_overhang * fit.diagonal, 1e-6f), kShellSeed);
     if (short_of_target && options.polish_weight > 0.0f) {
       PolishOptions po;
       po.epsilon = polish_epsilon;
@@ -277,7 +285,8 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
           float(double(options.polish_weight) * double(samples.value().points.size()) / body_volume);
       po.first_step = epsilon;
       po.sweeps = options.polish_sweeps;
-      auto polished = polish_spheres(query.value(), samples.value(), po, fit.set);
+      po.seed = kShellSeed;
+      auto polished = polish_spheres(query.value(), samples.value(), po, fit.set, &shell);
       if (!polished) return polished.error();
       fit.polished = polished.value().moved;
       fit.sample_coverage_final = sample_coverage(samples.value().points, fit.set.spheres, epsilon);
@@ -296,7 +305,8 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
           float(double(options.descent_weight) * double(samples.value().points.size()) / body_volume);
       ud.first_step = 0.25f * epsilon;
       ud.iterations = options.descent_steps;
-      auto descended = descend_union(query.value(), samples.value(), ud, fit.set);
+      ud.seed = kShellSeed;
+      auto descended = descend_union(query.value(), samples.value(), ud, fit.set, &shell);
       if (!descended) return descended.error();
       fit.descended = descended.value().moved;
       fit.sample_coverage_final = sample_coverage(samples.value().points, fit.set.spheres, epsilon);

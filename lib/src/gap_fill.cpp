@@ -14,8 +14,8 @@
 #include <glm/geometric.hpp>
 
 #include "spherig/mesh_query.h"
+#include "spherig/outside_shell.h"
 #include "spherig/ray_caster.h"
-#include "outside_shell.h"
 #include "sample_grid.h"
 
 namespace spherig {
@@ -434,7 +434,7 @@ uint32_t tighten_radii(const TriangleMesh& mesh, const CoverageSamples& samples,
 }
 
 Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples& samples,
-                                   const PolishOptions& options, SphereSet& set) {
+                                   const PolishOptions& options, SphereSet& set, const OutsideShell* shell_in) {
   const TriangleMesh& mesh = query.mesh();
   for (const SurfaceSample& s : samples.samples)
     if (s.triangle >= mesh.triangles.size())
@@ -446,7 +446,8 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
   const float eps = options.epsilon, h = std::max(options.max_overhang, 1e-6f);
   const SampleGrid grid(samples.points, 4.0f * std::max(eps, 1e-6f));
 
-  const OutsideShell outside = outside_shell(samples, grid, h, options.seed);
+  const OutsideShell built = shell_in ? OutsideShell{} : outside_shell(samples, h, options.seed);
+  const OutsideShell& outside = shell_in ? *shell_in : built;
   const std::vector<glm::vec3>& shell = outside.points;
   const std::vector<float>& weight = outside.weights;
   const SampleGrid shell_grid(shell, 4.0f * std::max(eps, 1e-6f));

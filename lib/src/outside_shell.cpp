@@ -1,18 +1,22 @@
 // The outside shell (outside_shell.h): the volume estimate polish_spheres introduced (session 5),
 // out of gap_fill.cpp so that other passes can price outside volume on the same points.
-#include "outside_shell.h"
+#include "spherig/outside_shell.h"
 
 #include <algorithm>
 #include <numbers>
 
 #include <glm/geometric.hpp>
 
+#include "sample_grid.h"
 #include "spherig/random.h"
 
 namespace spherig {
 
-OutsideShell outside_shell(const CoverageSamples& samples, const SampleGrid& grid, float h, uint64_t seed) {
+OutsideShell outside_shell(const CoverageSamples& samples, float h, uint64_t seed) {
   OutsideShell out;
+  // Any cell size gives the same shell: a sample's count and nearest sample (ties by index) do
+  // not depend on the order the grid visits them in.
+  const SampleGrid grid(samples.points, h);
   Random rng(seed);
   const double ball = 4.0 / 3.0 * std::numbers::pi * double(h) * h * h;
   for (size_t i = 0; i < samples.points.size(); ++i) {

@@ -13,7 +13,6 @@
 
 #include <glm/geometric.hpp>
 
-#include "outside_shell.h"
 #include "sample_grid.h"
 #include "spherig/mesh_query.h"
 
@@ -39,14 +38,13 @@ struct UnionObjective::Grids {
   SampleGrid shell;
 };
 
-UnionObjective::UnionObjective(const CoverageSamples& samples, const UnionDescentOptions& options)
-    : samples_(samples), options_(options) {
+UnionObjective::UnionObjective(const CoverageSamples& samples, const UnionDescentOptions& options,
+                               const OutsideShell* shell)
+    : samples_(samples),
+      options_(options),
+      shell_(shell ? *shell : outside_shell(samples, std::max(options.max_overhang, 1e-6f), options.seed)) {
   const float cell = 4.0f * std::max(options.epsilon, 1e-6f);
-  SampleGrid grid(samples.points, cell);
-  OutsideShell shell = outside_shell(samples, grid, std::max(options.max_overhang, 1e-6f), options.seed);
-  shell_ = std::move(shell.points);
-  weights_ = std::move(shell.weights);
-  grids_ = std::make_unique<Grids>(Grids{std::move(grid), SampleGrid(shell_, cell)});
+  grids_ = std::make_unique<Grids>(Grids{SampleGrid(samples.points, cell), SampleGrid(shell_.points, cell)});
 }
 
 UnionObjective::~UnionObjective() = default;
@@ -55,7 +53,7 @@ void UnionObjective::measure(std::span<const Sphere> spheres, State& m) const {
   const float reach = std::max(options_.epsilon, options_.target + options_.ramp);
   m.gap.assign(samples_.points.size(), std::numeric_limits<float>::infinity());
   m.nearest.assign(samples_.points.size(), UINT32_MAX);
-  m.inside.assign(shell_.size(), 0);
+  m.inside.assign(shell_.points.size(), 0);
   // Points whose squared distance is beyond the padded reach are beyond it for any rounding of
   // the distance: they need no square root.
   for (uint32_t k = 0; k < spheres.size(); ++k) {
@@ -75,8 +73,8 @@ void UnionObjective::measure(std::span<const Sphere> spheres, State& m) const {
   }
   m.covered = uint64_t(std::count_if(m.gap.begin(), m.gap.end(), [&](float g) { return g <= options_.epsilon; }));
   m.volume = 0.0;
-  for (size_t q = 0; q < shell_.size(); ++q)
-    if (m.inside[q] > 0) m.volume += weights_[q];
+  for (size_t q = 0; q < shell_.points.size(); ++q)
+    if (m.inside[q] > 0) m.volume += shell_.weights[q];
   double costs = 0.0;
   for (float g : m.gap) costs += std::clamp((double(g) - options_.target) / options_.ramp, 0.0, 1.0);
   m.objective = double(options_.outside_price) * m.volume + costs;
@@ -106,7 +104,7 @@ void UnionObjective::gradient(std::span<const Sphere> spheres, const State& m, s
       if (!(std::abs(len - s.radius) <= band) || !(len > 0.0f)) return;
       const uint32_t own = len < s.radius ? 1 : 0;
       if (m.inside[q] != own) return;  // another sphere holds it: not on the union's boundary
-      dv += (kernel * weights_[q]) * glm::vec4(e / len, 1.0f);
+      dv += (kernel * shell_.weights[q]) * glm::vec4(e / len, 1.0f);
     });
     volume[k] = dv;
     objective[k] += options_.outside_price * dv;
@@ -114,7 +112,8 @@ void UnionObjective::gradient(std::span<const Sphere> spheres, const State& m, s
 }
 
 Result<UnionDescentStats> descend_union(const MeshQuery& query, const CoverageSamples& samples,
-                                        const UnionDescentOptions& options, SphereSet& set) {
+                                        const UnionDescentOptions& options, SphereSet& set,
+                                        const OutsideShell* shell) {
   const TriangleMesh& mesh = query.mesh();
   for (const SurfaceSample& s : samples.samples)
     if (s.triangle >= mesh.triangles.size())
@@ -127,7 +126,7 @@ Result<UnionDescentStats> descend_union(const MeshQuery& query, const CoverageSa
   UnionDescentStats stats;
   const size_t n = samples.points.size(), count = set.spheres.size();
   if (n == 0 || count == 0) return stats;
-  const UnionObjective objective(samples, options);
+  const UnionObjective objective(samples, options, shell);
 
   std::vector<Sphere> current(count), trial(count);
   for (size_t k = 0; k < count; ++k) current[k] = set.spheres[k].sphere;

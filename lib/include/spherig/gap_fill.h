@@ -130,8 +130,12 @@ struct PolishStats {
 // inside the body (a step shorter than the centre's distance to the surface; a sphere whose
 // centre is outside does not move) and its overhang bound (that of entry, in every sweep).
 // Deterministic. Error: samples on triangles the query's mesh does not have.
+// `shell`: the shell this builds, outside_shell(samples, max(options.max_overhang, 1e-6),
+// options.seed) (outside_shell.h), when the caller has it already; null: built here.
+struct OutsideShell;
 Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples& samples,
-                                   const PolishOptions& options, SphereSet& set);
+                                   const PolishOptions& options, SphereSet& set,
+                                   const OutsideShell* shell = nullptr);
 
 // Share of samples within epsilon of some sphere.
 double sample_coverage(std::span<const glm::vec3> points, std::span<const FittedSphere> spheres, float epsilon);

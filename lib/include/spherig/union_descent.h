@@ -14,6 +14,7 @@
 #include <glm/vec4.hpp>
 
 #include "spherig/gap_fill.h"
+#include "spherig/outside_shell.h"
 #include "spherig/result.h"
 #include "spherig/sphere.h"
 #include "spherig/sphere_set.h"
@@ -53,8 +54,10 @@ class UnionObjective {
     double objective = 0.0;         // J
   };
 
-  // `samples` must outlive the objective.
-  UnionObjective(const CoverageSamples& samples, const UnionDescentOptions& options);
+  // `samples` must outlive the objective. `shell`: outside_shell(samples, max(options.max_overhang,
+  // 1e-6), options.seed) when the caller has it (the same result); null: built here.
+  UnionObjective(const CoverageSamples& samples, const UnionDescentOptions& options,
+                 const OutsideShell* shell = nullptr);
   ~UnionObjective();
   UnionObjective(const UnionObjective&) = delete;
   UnionObjective& operator=(const UnionObjective&) = delete;
@@ -73,8 +76,7 @@ class UnionObjective {
   struct Grids;
   const CoverageSamples& samples_;
   UnionDescentOptions options_;
-  std::vector<glm::vec3> shell_;
-  std::vector<float> weights_;
+  OutsideShell shell_;
   std::unique_ptr<Grids> grids_;
 };
 
@@ -97,8 +99,10 @@ struct UnionDescentStats {
 // its place in that step); at the end, defining points a moved sphere left outside leave its
 // definition. J never rises (the plain count within epsilon may fall: a sample covered just
 // within epsilon costs nearly as much as one just beyond). Deterministic. Errors: samples on
-// triangles the query's mesh does not have, a ramp or band that is not > 0.
+// triangles the query's mesh does not have, a ramp or band that is not > 0. `shell` as for
+// UnionObjective.
 Result<UnionDescentStats> descend_union(const MeshQuery& query, const CoverageSamples& samples,
-                                        const UnionDescentOptions& options, SphereSet& set);
+                                        const UnionDescentOptions& options, SphereSet& set,
+                                        const OutsideShell* shell = nullptr);
 
 }  // namespace spherig
