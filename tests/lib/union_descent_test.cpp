@@ -13,6 +13,7 @@
 #include "spherig/body_fit.h"
 #include "spherig/gap_fill.h"
 #include "spherig/mesh_query.h"
+#include "spherig/outside_shell.h"
 
 namespace spherig {
 namespace {
@@ -220,6 +221,38 @@ TEST(DescendUnion, FitBodyRunsItByDefaultDeterministically) {
   EXPECT_EQ(std::memcmp(on.fit.set.contacts.data(), again.fit.set.contacts.data(),
                         on.fit.set.contacts.size() * sizeof(SurfaceSample)),
             0);
+}
+
+// The shell fit_body builds once and hands to polish and descent gives them what they would build.
+TEST(DescendUnion, AGivenShellGivesTheSameSpheresAsOneBuiltInside) {
+  const DescentCase dc = descent_case();
+  ASSERT_FALSE(dc.fit.set.spheres.empty());
+  auto query = MeshQuery::build(dc.mesh);
+  ASSERT_TRUE(query.ok());
+  const OutsideShell shell = outside_shell(dc.samples, dc.options.max_overhang, dc.options.seed);
+  ASSERT_FALSE(shell.points.empty());
+  auto same = [](const SphereSet& a, const SphereSet& b) {
+    return a.spheres.size() == b.spheres.size() && a.contacts.size() == b.contacts.size() &&
+           std::memcmp(a.spheres.data(), b.spheres.data(), a.spheres.size() * sizeof(FittedSphere)) == 0 &&
+           std::memcmp(a.contacts.data(), b.contacts.data(), a.contacts.size() * sizeof(SurfaceSample)) == 0;
+  };
+  SphereSet inside = dc.fit.set, given = dc.fit.set;
+  ASSERT_TRUE(descend_union(query.value(), dc.samples, dc.options, inside).ok());
+  ASSERT_TRUE(descend_union(query.value(), dc.samples, dc.options, given, &shell).ok());
+  EXPECT_TRUE(same(inside, given));
+  PolishOptions po;
+  po.epsilon = dc.options.epsilon;
+  po.max_overhang = dc.options.max_overhang;
+  po.outside_price = 2.5f * dc.options.outside_price;
+  po.first_step = dc.options.epsilon;
+  po.seed = dc.options.seed;
+  SphereSet polished = dc.fit.set, polished_given = dc.fit.set;
+  auto a = polish_spheres(query.value(), dc.samples, po, polished);
+  auto b = polish_spheres(query.value(), dc.samples, po, polished_given, &shell);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a.value().outside_before, b.value().outside_before);
+  EXPECT_TRUE(same(polished, polished_given));
+  EXPECT_FALSE(same(polished, dc.fit.set));  // polish moved something: the shell mattered
 }
 
 TEST(DescendUnion, BadOptionsAreRefusedWithTheirName) {
