@@ -175,7 +175,10 @@ Result<UnionDescentStats> descend_union(const MeshQuery& query, const CoverageSa
       trial_depth[k] = d;
       any = true;
     }
-    if (!any) break;
+    if (!any) {  // no sphere may move this far: try half the step
+      step *= 0.5f;
+      continue;
+    }
     objective.measure(trial, next);
     if (next.objective < now.objective) {
       std::swap(current, trial);
