@@ -275,6 +275,13 @@ TEST(DescendUnion, BadOptionsAreRefusedWithTheirName) {
   r = descend_union(query.value(), samples.value(), o, set);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("band"), std::string::npos);
+  BodyFitOptions fo;
+  for (float w : {-1.0f, std::nanf(""), std::numeric_limits<float>::infinity()}) {
+    fo.descent_weight = w;
+    const Status v = validate_body_fit({}, fo);
+    ASSERT_FALSE(v.ok());
+    EXPECT_NE(v.message().find("descent weight"), std::string::npos);
+  }
 }
 
 }  // namespace
