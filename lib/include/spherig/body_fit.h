@@ -54,6 +54,11 @@ struct BodyFitOptions {
   // radius (polish_spheres), outside volume priced at this weight (as outside_weight); 0 = off.
   float polish_weight = 0.4f;
   uint32_t polish_sweeps = 2;       // passes of that search over the whole set
+  // Within a budget that stops the gap pass short, after polish: joint descent on every sphere
+  // (descend_union), steps tried (0 = off), outside volume priced at this weight (as outside_weight);
+  // not with posed_positions (its level-sphere moves are not priced on the poses).
+  uint32_t descent_steps = 32;
+  float descent_weight = 0.16f;
   bool tighten = true;              // at the end, shrink radii as far as coverage and defining points allow
   // Posed copies of the mesh's positions (the same triangles: e.g. skinned frames of the
   // character's clips, filled by skinning/pose_aware_fit), with gap_fill: level spheres and
@@ -91,6 +96,7 @@ struct BodyFit {
   uint32_t removed_for_budget = 0;
   uint32_t refill_rounds = 0;            // refill rounds that raised coverage (and were kept)
   uint32_t polished = 0;                 // spheres moved by polish_spheres
+  uint32_t descended = 0;                // spheres moved by descend_union
   uint32_t tightened = 0;                // spheres shrunk by tighten_radii
   uint32_t trimmed = 0;                  // level spheres shrunk for overhang (at rest, then posed: some twice)
   uint32_t dropped = 0;                  // level spheres removed by trimming
