@@ -23,19 +23,6 @@
 namespace spherig {
 namespace {
 
-float gap_of(const glm::vec3& p, const Sphere& s) { return glm::distance(p, s.center) - s.radius; }
-
-// A grid visit meant to find every sample with gap_of <= epsilon, as a loop over all samples
-// would, reaches this much further than radius + epsilon: past the rounding of the distance.
-constexpr float kReachPad = 1.0001f;
-
-// The surface point of a defining point.
-glm::vec3 point_of(const TriangleMesh& mesh, const SurfaceSample& c) {
-  const glm::uvec3 t = mesh.triangles[c.triangle];
-  return (1.0f - c.barycentric.x - c.barycentric.y) * mesh.positions[t.x] + c.barycentric.x * mesh.positions[t.y] +
-         c.barycentric.y * mesh.positions[t.z];
-}
-
 // Edge, in-plane normal to it and face normal of triangle t at `positions` (identity when it
 // has collapsed): the frame a tangent-rule sphere's offset turns with (sphere_binding.h).
 glm::dmat3 triangle_frame(const std::vector<glm::vec3>& positions, const glm::uvec3& t) {
@@ -52,7 +39,7 @@ glm::dmat3 triangle_frame(const std::vector<glm::vec3>& positions, const glm::uv
 glm::vec3 posed_centre(const TriangleMesh& bind, const TriangleMesh& posed, const SurfaceSample& touched,
                        const glm::vec3& centre) {
   const glm::uvec3 t = bind.triangles[touched.triangle];
-  const glm::dvec3 p(point_of(bind, touched)), q(point_of(posed, touched));
+  const glm::dvec3 p(sample_point(bind, touched)), q(sample_point(posed, touched));
   const glm::dmat3 from = triangle_frame(bind.positions, t), to = triangle_frame(posed.positions, t);
   const glm::dvec3 local = glm::transpose(from) * (glm::dvec3(centre) - p);
   return glm::vec3(glm::dvec3(centre) + (q - p) + (to - from) * local);
@@ -493,10 +480,7 @@ uint32_t tighten_radii(const TriangleMesh& mesh, const CoverageSamples& samples,
     // sphere covers within `keep`.
     float need = 0.0f;
     for (const SurfaceSample& c : set.contacts_of(k)) {
-      const glm::uvec3 t = mesh.triangles[c.triangle];
-      const glm::vec3 p = (1.0f - c.barycentric.x - c.barycentric.y) * mesh.positions[t.x] +
-                          c.barycentric.x * mesh.positions[t.y] + c.barycentric.y * mesh.positions[t.z];
-      need = std::max(need, glm::distance(s.center, p));
+      need = std::max(need, glm::distance(s.center, sample_point(mesh, c)));
     }
     grid.visit(s.center, s.radius + epsilon, [&](uint32_t i) {
       if (cover_count[i] == 1 && gap_of(samples.points[i], s) <= epsilon)
@@ -576,7 +560,7 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
       Sphere& s = set.spheres[k].sphere;
       if (!query.inside(s.center)) continue;
       defining.clear();
-      for (const SurfaceSample& c : set.contacts_of(k)) defining.push_back(point_of(mesh, c));
+      for (const SurfaceSample& c : set.contacts_of(k)) defining.push_back(sample_point(mesh, c));
       float depth = query.distance(s.center);
       const float limit = limits[k];
       // Only the points whose count this sphere decides can change a move's score: samples that
@@ -704,7 +688,7 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
     FittedSphere& fs = kept.spheres[k];
     fs.first_contact = uint32_t(kept.contacts.size());
     for (const SurfaceSample& c : set.contacts_of(k))
-      if (!was_moved[k] || glm::distance(fs.sphere.center, point_of(mesh, c)) <= fs.sphere.radius)
+      if (!was_moved[k] || glm::distance(fs.sphere.center, sample_point(mesh, c)) <= fs.sphere.radius)
         kept.contacts.push_back(c);
     fs.contact_count = uint32_t(kept.contacts.size()) - fs.first_contact;
   }

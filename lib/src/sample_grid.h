@@ -11,9 +11,19 @@
 #include <vector>
 
 #include <glm/common.hpp>
+#include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
+#include "spherig/sphere.h"
+
 namespace spherig {
+
+// How far p is outside s (negative inside).
+inline float gap_of(const glm::vec3& p, const Sphere& s) { return glm::distance(p, s.center) - s.radius; }
+
+// A grid visit meant to find every sample with gap_of <= epsilon, as a loop over all samples
+// would, reaches this much further than radius + epsilon: past the rounding of the distance.
+inline constexpr float kReachPad = 1.0001f;
 
 // The samples bucketed in a uniform grid, so a sphere visits only the samples near it.
 class SampleGrid {

@@ -18,12 +18,6 @@ namespace {
 
 constexpr int kSteps = 8;
 
-glm::vec3 contact_point(const TriangleMesh& mesh, const SurfaceSample& c) {
-  const glm::uvec3 t = mesh.triangles[c.triangle];
-  return (1.0f - c.barycentric.x - c.barycentric.y) * mesh.positions[t.x] + c.barycentric.x * mesh.positions[t.y] +
-         c.barycentric.y * mesh.positions[t.z];
-}
-
 }  // namespace
 
 TrimStats trim_overhang(const TriangleMesh& mesh, const MeshQuery& query, float max_overhang, SphereSet& set) {
@@ -57,7 +51,7 @@ TrimStats trim_overhang(const TriangleMesh& mesh, const MeshQuery& query, float 
     }
     fs.first_contact = uint32_t(kept.contacts.size());
     for (const SurfaceSample& c : contacts)
-      if (!trimmed || contains(fs.sphere, contact_point(mesh, c))) kept.contacts.push_back(c);
+      if (!trimmed || contains(fs.sphere, sample_point(mesh, c))) kept.contacts.push_back(c);
     fs.contact_count = uint32_t(kept.contacts.size()) - fs.first_contact;
     if (fs.contact_count == 0) {
       ++stats.dropped;
@@ -101,7 +95,7 @@ Result<TrimStats> trim_posed_overhang(const TriangleMesh& mesh, std::span<const 
       if (shrink) fs.sphere.radius = std::max(0.0f, fs.sphere.radius - excess[k]);
       fs.first_contact = uint32_t(kept.contacts.size());
       for (const SurfaceSample& c : set.contacts_of(k))
-        if (!shrink || contains(fs.sphere, contact_point(mesh, c))) kept.contacts.push_back(c);
+        if (!shrink || contains(fs.sphere, sample_point(mesh, c))) kept.contacts.push_back(c);
       fs.contact_count = uint32_t(kept.contacts.size()) - fs.first_contact;
       if (fs.contact_count == 0) {
         ++stats.dropped;

@@ -17,21 +17,6 @@
 #include "spherig/mesh_query.h"
 
 namespace spherig {
-namespace {
-
-float gap_of(const glm::vec3& p, const Sphere& s) { return glm::distance(p, s.center) - s.radius; }
-
-// A grid visit meant to find every point within some distance reaches this much further: past
-// the rounding of the distance.
-constexpr float kReachPad = 1.0001f;
-
-glm::vec3 point_of(const TriangleMesh& mesh, const SurfaceSample& c) {
-  const glm::uvec3 t = mesh.triangles[c.triangle];
-  return (1.0f - c.barycentric.x - c.barycentric.y) * mesh.positions[t.x] + c.barycentric.x * mesh.positions[t.y] +
-         c.barycentric.y * mesh.positions[t.z];
-}
-
-}  // namespace
 
 struct UnionObjective::Grids {
   SampleGrid samples;
@@ -139,7 +124,7 @@ Result<UnionDescentStats> descend_union(const MeshQuery& query, const CoverageSa
     movable[k] = query.inside(s.center) ? 1 : 0;
     depth[k] = query.distance(s.center);
     limit[k] = std::max(options.max_overhang, s.radius - depth[k]);
-    for (const SurfaceSample& c : set.contacts_of(k)) defining[k].push_back(point_of(mesh, c));
+    for (const SurfaceSample& c : set.contacts_of(k)) defining[k].push_back(sample_point(mesh, c));
   }
   UnionObjective::State now, next;
   objective.measure(current, now);
@@ -201,7 +186,7 @@ Result<UnionDescentStats> descend_union(const MeshQuery& query, const CoverageSa
     fs.sphere = current[k];
     fs.first_contact = uint32_t(kept.contacts.size());
     for (const SurfaceSample& c : set.contacts_of(k))
-      if (!moved || glm::distance(fs.sphere.center, point_of(mesh, c)) <= fs.sphere.radius) kept.contacts.push_back(c);
+      if (!moved || glm::distance(fs.sphere.center, sample_point(mesh, c)) <= fs.sphere.radius) kept.contacts.push_back(c);
     fs.contact_count = uint32_t(kept.contacts.size()) - fs.first_contact;
   }
   set = std::move(kept);

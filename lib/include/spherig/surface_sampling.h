@@ -32,6 +32,13 @@ inline constexpr uint64_t kMetricsSurfaceSeed = 1;
 Result<std::vector<SurfaceSample>> sample_surface(const TriangleMesh& mesh, uint32_t count,
                                                   uint64_t seed);
 
+// The position of sample `c` on `mesh` (its triangle must index mesh.triangles).
+inline glm::vec3 sample_point(const TriangleMesh& mesh, const SurfaceSample& c) {
+  const glm::uvec3 t = mesh.triangles[c.triangle];
+  return (1.0f - c.barycentric.x - c.barycentric.y) * mesh.positions[t.x] + c.barycentric.x * mesh.positions[t.y] +
+         c.barycentric.y * mesh.positions[t.z];
+}
+
 // Positions of `samples` on the mesh (`positions`, `triangles`), e.g. a skinned frame of the
 // mesh the samples were drawn on. `out` must have samples.size() entries; allocates nothing.
 // Sample triangles must index `triangles`, whose indices must be < positions.size().
