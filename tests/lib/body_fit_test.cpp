@@ -638,6 +638,23 @@ struct SquashedBox {
   }
 };
 
+// The squashed box with what the gap pass and polish need on it: samples, a caster, the rest
+// query and a query of the posed copy.
+struct SquashedBoxFit : SquashedBox {
+  std::vector<uint32_t> labels = std::vector<uint32_t>(rest.triangles.size(), 0);
+  CoverageSamples samples = coverage_samples(rest, labels, 4000, 5).value();
+  RayCaster caster = RayCaster::create(rest, labels).value();
+  MeshQuery query = MeshQuery::build(rest).value();
+  std::vector<MeshQuery> posed_queries;
+  SquashedBoxFit() { posed_queries.push_back(MeshQuery::build(posed).value()); }
+  // The posed bound of sphere k of `set`, from the box's planes: its centre moves with its seed.
+  float posed_bound(const SphereSet& set, size_t k) const {
+    const SurfaceSample& seed = set.contacts_of(k)[0];
+    const glm::vec3 c = set.spheres[k].sphere.center + contact_point(posed, seed) - contact_point(rest, seed);
+    return set.spheres[k].sphere.radius - posed_depth(c);
+  }
+};
+
 // Built on the mesh itself, the posed pricing is the rest pricing bit for bit (r - distance(c),
 // what polish_spheres bounds); on a rigidly moved copy it is the same bound up to rounding.
 TEST(PosedOverhang, OnTheRestMeshItIsTheRestBoundAndARigidMotionKeepsIt) {
@@ -668,40 +685,28 @@ TEST(PosedOverhang, OnTheRestMeshItIsTheRestBoundAndARigidMotionKeepsIt) {
 // adds stays within c (plus the < epsilon its defining points may grow it) of the posed box,
 // by an independent reference (the seed's posed point, the box's face planes).
 TEST(PosedOverhang, GapBallsWhosePosedOverhangIsLargerLoseToSmallerOnes) {
-  const SquashedBox box;
-  const std::vector<uint32_t> labels(box.rest.triangles.size(), 0);
-  const CoverageSamples samples = coverage_samples(box.rest, labels, 4000, 5).value();
-  const RayCaster caster = RayCaster::create(box.rest, labels).value();
-  const MeshQuery query = MeshQuery::build(box.rest).value();
-  std::vector<MeshQuery> posed;
-  posed.push_back(MeshQuery::build(box.posed).value());
+  const SquashedBoxFit box;
   constexpr float kCap = 0.02f, kEpsilon = 0.01f;
   GapFillOptions o;
   o.epsilon = kEpsilon;
   o.coverage_target = 0.9f;
-  // The posed bound of an added sphere, from the box's planes: its centre moves with its seed.
-  auto reference = [&](const SphereSet& set, size_t k) {
-    const SurfaceSample& seed = set.contacts_of(k)[0];
-    const glm::vec3 c = set.spheres[k].sphere.center + contact_point(box.posed, seed) - contact_point(box.rest, seed);
-    return set.spheres[k].sphere.radius - SquashedBox::posed_depth(c);
-  };
   SphereSet plain;
-  ASSERT_TRUE(close_gaps(caster, query, samples, o, SphereSet{}, plain).ok());
+  ASSERT_TRUE(close_gaps(box.caster, box.query, box.samples, o, SphereSet{}, plain).ok());
   float plain_worst = 0.0f;
-  for (size_t k = 0; k < plain.spheres.size(); ++k) plain_worst = std::max(plain_worst, reference(plain, k));
+  for (size_t k = 0; k < plain.spheres.size(); ++k) plain_worst = std::max(plain_worst, box.posed_bound(plain, k));
   EXPECT_GT(plain_worst, kCap + kEpsilon);  // unpriced, the half-thickness balls stick out by ~0.1
 
-  o.posed = posed;
+  o.posed = box.posed_queries;
   o.max_posed_overhang = kCap;
   SphereSet priced;
-  auto stats = close_gaps(caster, query, samples, o, SphereSet{}, priced);
+  auto stats = close_gaps(box.caster, box.query, box.samples, o, SphereSet{}, priced);
   ASSERT_TRUE(stats.ok()) << stats.error().message;
   EXPECT_GE(stats.value().coverage_after, 0.9);
   uint32_t flat = 0;
   for (size_t k = 0; k < priced.spheres.size(); ++k) {
     const Sphere& s = priced.spheres[k].sphere;
-    const float bound = reference(priced, k);
-    EXPECT_NEAR(posed_overhang_bound(box.rest, priced.contacts_of(k)[0], s, posed[0]), bound, 1e-5f) << k;
+    const float bound = box.posed_bound(priced, k);
+    EXPECT_NEAR(posed_overhang_bound(box.rest, priced.contacts_of(k)[0], s, box.posed_queries[0]), bound, 1e-5f) << k;
     EXPECT_LE(bound, kCap + kEpsilon) << k;
     // Seeds on the top or bottom face away from the sides: the centre lies r* from that face.
     const glm::vec3 seed = contact_point(box.rest, priced.contacts_of(k)[0]);
@@ -712,7 +717,7 @@ TEST(PosedOverhang, GapBallsWhosePosedOverhangIsLargerLoseToSmallerOnes) {
   EXPECT_GT(flat, 0u);
 
   SphereSet again;
-  ASSERT_TRUE(close_gaps(caster, query, samples, o, SphereSet{}, again).ok());
+  ASSERT_TRUE(close_gaps(box.caster, box.query, box.samples, o, SphereSet{}, again).ok());
   ASSERT_EQ(again.spheres.size(), priced.spheres.size());
   EXPECT_EQ(std::memcmp(again.spheres.data(), priced.spheres.data(), priced.spheres.size() * sizeof(FittedSphere)), 0);
 }
@@ -720,37 +725,26 @@ TEST(PosedOverhang, GapBallsWhosePosedOverhangIsLargerLoseToSmallerOnes) {
 // Polish given the posed copy moves gap spheres only where their touched sample stays inside and
 // their posed bound (by the box's planes, as above) within max(limit, its bound on entry).
 TEST(PosedOverhang, PolishKeepsGapSpheresWithinTheirPosedBound) {
-  const SquashedBox box;
-  const std::vector<uint32_t> labels(box.rest.triangles.size(), 0);
-  const CoverageSamples samples = coverage_samples(box.rest, labels, 4000, 5).value();
-  const RayCaster caster = RayCaster::create(box.rest, labels).value();
-  const MeshQuery query = MeshQuery::build(box.rest).value();
-  std::vector<MeshQuery> posed;
-  posed.push_back(MeshQuery::build(box.posed).value());
+  const SquashedBoxFit box;
   constexpr float kCap = 0.02f;
   GapFillOptions o;
   o.epsilon = 0.01f;
   o.coverage_target = 0.9f;
-  o.posed = posed;
+  o.posed = box.posed_queries;
   o.max_posed_overhang = kCap;
   SphereSet set;
-  ASSERT_TRUE(close_gaps(caster, query, samples, o, SphereSet{}, set).ok());
-  auto bound = [&](const SphereSet& s, size_t k) {
-    const SurfaceSample& seed = s.contacts_of(k)[0];
-    const glm::vec3 c = s.spheres[k].sphere.center + contact_point(box.posed, seed) - contact_point(box.rest, seed);
-    return s.spheres[k].sphere.radius - SquashedBox::posed_depth(c);
-  };
+  ASSERT_TRUE(close_gaps(box.caster, box.query, box.samples, o, SphereSet{}, set).ok());
   std::vector<float> entry;
-  for (size_t k = 0; k < set.spheres.size(); ++k) entry.push_back(bound(set, k));
+  for (size_t k = 0; k < set.spheres.size(); ++k) entry.push_back(box.posed_bound(set, k));
   const SphereSet before = set;
   PolishOptions po;
   po.epsilon = 0.0085f;
   po.max_overhang = 0.03f;
-  po.outside_price = 0.4f * float(samples.points.size()) / 1.6f;
+  po.outside_price = 0.4f * float(box.samples.points.size()) / 1.6f;
   po.first_step = 0.01f;
-  po.posed = posed;
+  po.posed = box.posed_queries;
   po.max_posed_overhang = kCap;
-  auto stats = polish_spheres(query, samples, po, set);
+  auto stats = polish_spheres(box.query, box.samples, po, set);
   ASSERT_TRUE(stats.ok()) << stats.error().message;
   EXPECT_GT(stats.value().moved, 0u);
   ASSERT_EQ(set.spheres.size(), before.spheres.size());
@@ -759,7 +753,7 @@ TEST(PosedOverhang, PolishKeepsGapSpheresWithinTheirPosedBound) {
     EXPECT_EQ(std::memcmp(&set.contacts_of(k)[0], &before.contacts_of(k)[0], sizeof(SurfaceSample)), 0) << k;
     EXPECT_LE(glm::distance(set.spheres[k].sphere.center, contact_point(box.rest, set.contacts_of(k)[0])),
               set.spheres[k].sphere.radius) << k;
-    EXPECT_LE(bound(set, k), std::max(kCap, entry[k]) + 1e-5f) << k;
+    EXPECT_LE(box.posed_bound(set, k), std::max(kCap, entry[k]) + 1e-5f) << k;
   }
 }
 
