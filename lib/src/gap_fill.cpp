@@ -544,7 +544,9 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
   std::vector<char> was_moved(set.spheres.size(), 0);
   // Overhang bounds from the spheres on entry: later sweeps may not loosen them.
   std::vector<float> limits(set.spheres.size()), posed_limits(set.spheres.size(), 0.0f);
-  auto posed_priced = [&](size_t k) { return !options.posed.empty() && set.spheres[k].level == kGapLevel; };
+  auto posed_priced = [&](size_t k) {
+    return !options.posed.empty() && set.spheres[k].level == kGapLevel && set.spheres[k].contact_count > 0;
+  };
   for (size_t k = 0; k < set.spheres.size(); ++k) {
     const Sphere& s = set.spheres[k].sphere;
     limits[k] = std::max(options.max_overhang, s.radius - query.distance(s.center));
