@@ -18,9 +18,13 @@ namespace {
 constexpr double kRestCoverage = 99.5, kRestHausdorff = 2.5;  // issue 4, % and % of D
 constexpr double kPlayCoverage = 99.0, kCoverageDrop = 0.5, kHausdorffRatio = 1.5;  // issue 5
 
+// Frames sampled on `clip`: `frames`, or one when the clip holds a single pose (duration 0: its
+// copies would cost a fit and a measure each and change no worst figure or posed bound).
+uint32_t frames_on(const Clip& clip, uint32_t frames) { return clip.duration > 0.0f ? frames : 1; }
+
 // Time of sampled frame k of `frames` spread evenly over `clip`, both ends included.
 float frame_time(const Clip& clip, uint32_t k, uint32_t frames) {
-  return clip.start + clip.duration * float(k) / float(frames - 1);
+  return frames > 1 ? clip.start + clip.duration * float(k) / float(frames - 1) : clip.start;
 }
 
 // coverage(0.5 %) in % and Hausdorff in % of D of `spheres` on `mesh` at `points`.
@@ -60,8 +64,8 @@ Result<PoseAwareCandidate> evaluate(const Character& character, const CharacterF
   std::vector<glm::vec3> bound(b.vertices.size());
   std::vector<Sphere> spheres(b.sphere_count());
   for (const Clip& clip : character.clips)
-    for (uint32_t k = 0; k < options.frames_per_clip; ++k) {
-      sample_pose(character, &clip, frame_time(clip, k, options.frames_per_clip), TimeWrap::kClamp, pose);
+    for (uint32_t k = 0, n = frames_on(clip, options.frames_per_clip); k < n; ++k) {
+      sample_pose(character, &clip, frame_time(clip, k, n), TimeWrap::kClamp, pose);
       skin_positions(character, pose.skinning, posed.positions);
       for (size_t j = 0; j < b.vertices.size(); ++j) bound[j] = posed.positions[b.vertices[j]];
       if (Status s = refit_spheres(b, bound, buffers.state(), spheres); !s) return Error{s.message()};
@@ -92,8 +96,8 @@ std::vector<std::vector<glm::vec3>> sampled_poses(const Character& character, ui
   if (frames_per_clip < 2) return out;
   Pose pose = make_pose(character);
   for (const Clip& clip : character.clips)
-    for (uint32_t k = 0; k < frames_per_clip; ++k) {
-      sample_pose(character, &clip, frame_time(clip, k, frames_per_clip), TimeWrap::kClamp, pose);
+    for (uint32_t k = 0, n = frames_on(clip, frames_per_clip); k < n; ++k) {
+      sample_pose(character, &clip, frame_time(clip, k, n), TimeWrap::kClamp, pose);
       out.emplace_back(character.bind_mesh.positions.size());
       skin_positions(character, pose.skinning, out.back());
     }

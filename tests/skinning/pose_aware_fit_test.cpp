@@ -125,6 +125,15 @@ TEST(PoseAwareFit, SampledPosesAreTheClipsFramesAndTheChoiceIsDeterministic) {
     }
   }
   EXPECT_TRUE(sampled_poses(character, 1).empty());
+  // A clip of duration 0 (one pose, as a BVH pose imports) gives that pose once.
+  Character still = character;
+  still.clips[0].duration = 0.0f;
+  const auto still_poses = sampled_poses(still, 3);
+  ASSERT_EQ(still_poses.size(), 3 * character.clips.size() - 2);
+  sample_pose(still, &still.clips[0], still.clips[0].start, TimeWrap::kClamp, pose);
+  const TriangleMesh first = skinned_mesh(still, pose.skinning);
+  EXPECT_EQ(std::memcmp(still_poses[0].data(), first.positions.data(), first.positions.size() * sizeof(glm::vec3)), 0);
+  EXPECT_EQ(std::memcmp(still_poses[1].data(), poses[3].data(), first.positions.size() * sizeof(glm::vec3)), 0);
   PoseAwareFitOptions o = quick();
   o.torso_candidates = {{2, 80}};
   const PoseAwareFit a = fit_character_in_poses(character, CharacterFitOptions{}, o).value();

@@ -28,7 +28,7 @@ struct PoseAwareFitOptions {
   // candidate whose rays the limbs' p does not divide is skipped. The first is the default
   // fit's, so a tie keeps it.
   std::vector<std::pair<uint32_t, uint32_t>> torso_candidates = {{2, 80}, {3, 81}, {4, 80}, {5, 80}};
-  uint32_t frames_per_clip = 16;    // sampled evenly over each clip, both ends included (>= 2)
+  uint32_t frames_per_clip = 16;    // sampled evenly over each clip, both ends included (>= 2; 1 on a one-pose clip)
   uint32_t surface_samples = 20000;  // per measured frame (METRICS.md uses 100,000 for reports)
   // Each torso candidate is fitted once per entry, in this order: 0 = in the bind pose only,
   // else against the sampled frames' posed meshes (sampled_poses), no gap or level sphere meant
@@ -57,7 +57,7 @@ struct PoseAwareFit {
 };
 
 // The bind mesh's positions skinned at frames_per_clip frames spread evenly over each clip (both
-// ends included), clip by clip: the frames the candidates are measured on and, with a
+// ends included; one frame for a clip of duration 0, a single pose), clip by clip: the frames the candidates are measured on and, with a
 // posed_overhangs entry, priced on (BodyFitOptions::posed_positions). Empty for frames_per_clip < 2.
 std::vector<std::vector<glm::vec3>> sampled_poses(const Character& character, uint32_t frames_per_clip);
 
