@@ -228,12 +228,13 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
     // selection has earned its overhang and a spare has not.
     if (options.gap_fill) trim_overhang(mesh, query.value(), 0.5f * options.max_overhang * fit.diagonal, spares);
   }
+  const float posed_limit = options.posed_overhang * fit.diagonal;  // model units
   if (!posed.empty()) {
-    auto trim = trim_posed_overhang(mesh, posed, options.posed_overhang * fit.diagonal, 4, fit.set);
+    auto trim = trim_posed_overhang(mesh, posed, posed_limit, 4, fit.set);
     if (!trim) return trim.error();
     fit.trimmed += trim.value().trimmed;
     fit.dropped += trim.value().dropped;
-    if (auto spare = trim_posed_overhang(mesh, posed, options.posed_overhang * fit.diagonal, 4, spares); !spare)
+    if (auto spare = trim_posed_overhang(mesh, posed, posed_limit, 4, spares); !spare)
       return spare.error();
   }
   report(0.3);
@@ -250,7 +251,7 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
     for (float h : options.gap_inflation) gap.inflation.push_back(h * fit.diagonal);
     gap.shifts = options.gap_shifts;
     gap.posed = posed;
-    gap.max_posed_overhang = options.posed_overhang * fit.diagonal;
+    gap.max_posed_overhang = posed_limit;
     // Outside volume priced against coverage: both as shares, a sample standing for A/n of
     // the surface and the volume per unit depth above it (gap_fill.h).
     double area = 0.0, volume = 0.0;
@@ -310,7 +311,7 @@ Result<BodyFit> fit_body(const TriangleMesh& mesh, std::span<const uint32_t> lab
       po.first_step = epsilon;
       po.sweeps = options.polish_sweeps;
       po.posed = posed;
-      po.max_posed_overhang = options.posed_overhang * fit.diagonal;
+      po.max_posed_overhang = posed_limit;
       po.seed = kShellSeed;
       auto polished = polish_spheres(query.value(), samples.value(), po, fit.set, &shell);
       if (!polished) return polished.error();

@@ -18,6 +18,7 @@
 #include "spherig/mesh_query.h"
 #include "spherig/outside_shell.h"
 #include "spherig/ray_caster.h"
+#include "spherig/sphere_trim.h"
 #include "sample_grid.h"
 
 namespace spherig {
@@ -102,13 +103,19 @@ float medial_radius(const MeshQuery& query, const glm::vec3& p, const glm::vec3&
   return lo;
 }
 
+// posed_overhang_bound's largest value over the posed copies (-inf for none).
+float worst_posed_overhang(const TriangleMesh& bind, std::span<const MeshQuery> posed, const SurfaceSample& touched,
+                           const Sphere& s) {
+  float worst = -std::numeric_limits<float>::infinity();
+  for (const MeshQuery& q : posed) worst = std::max(worst, posed_overhang_bound(bind, touched, s, q));
+  return worst;
+}
+
 }  // namespace
 
 float posed_overhang_bound(const TriangleMesh& bind_mesh, const SurfaceSample& touched, const Sphere& s,
                            const MeshQuery& posed) {
-  const glm::vec3 c = posed_centre(bind_mesh, posed.mesh(), touched, s.center);
-  const float d = posed.distance(c);
-  return posed.inside(c) ? s.radius - d : s.radius + d;
+  return overhang_bound(posed, Sphere{posed_centre(bind_mesh, posed.mesh(), touched, s.center), s.radius});
 }
 
 Result<CoverageSamples> coverage_samples(const TriangleMesh& mesh, std::span<const uint32_t> labels,
@@ -271,10 +278,7 @@ Result<GapFillStats> close_gaps(const RayCaster& caster, const MeshQuery& query,
           if (!options.posed.empty() && r > 0.0f) {
             const SurfaceSample& touched = samples.samples[i];
             r = medial[i] = posed_radius(query.mesh(), options.posed, touched, p, nrm, r, options.max_posed_overhang);
-            float worst = -std::numeric_limits<float>::infinity();
-            for (const MeshQuery& q : options.posed)
-              worst = std::max(worst, posed_overhang_bound(query.mesh(), touched, Sphere{p - nrm * r, r}, q));
-            posed_bound[i] = worst;
+            posed_bound[i] = worst_posed_overhang(query.mesh(), options.posed, touched, Sphere{p - nrm * r, r});
           }
         }
         if (!(r > 0.0f)) {
@@ -551,9 +555,8 @@ Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples
     const Sphere& s = set.spheres[k].sphere;
     limits[k] = std::max(options.max_overhang, s.radius - query.distance(s.center));
     if (!posed_priced(k)) continue;
-    posed_limits[k] = options.max_posed_overhang;
-    for (const MeshQuery& q : options.posed)
-      posed_limits[k] = std::max(posed_limits[k], posed_overhang_bound(mesh, set.contacts_of(k)[0], s, q));
+    posed_limits[k] = std::max(options.max_posed_overhang,
+                               worst_posed_overhang(mesh, options.posed, set.contacts_of(k)[0], s));
   }
   // Each sweep visits every sphere once; a later sphere's moves change which samples an
   // earlier one alone covers, so another sweep finds moves the first could not.

@@ -64,6 +64,11 @@ TrimStats trim_overhang(const TriangleMesh& mesh, const MeshQuery& query, float 
   return stats;
 }
 
+float overhang_bound(const MeshQuery& query, const Sphere& s) {
+  const float d = query.distance(s.center);
+  return query.inside(s.center) ? s.radius - d : s.radius + d;
+}
+
 Result<TrimStats> trim_posed_overhang(const TriangleMesh& mesh, std::span<const MeshQuery> posed, float max_overhang,
                                       uint32_t rounds, SphereSet& set) {
   TrimStats stats;
@@ -81,9 +86,7 @@ Result<TrimStats> trim_posed_overhang(const TriangleMesh& mesh, std::span<const 
       if (Status s = refit_spheres(b, skinned, buffers.state(), moved); !s) return Error{s.message()};
       for (size_t k = 0; k < set.spheres.size(); ++k) {
         if (set.spheres[k].level == kGapLevel) continue;
-        const Sphere& m = moved[k];
-        const float d = q.distance(m.center);
-        excess[k] = std::max(excess[k], (q.inside(m.center) ? m.radius - d : m.radius + d) - max_overhang);
+        excess[k] = std::max(excess[k], overhang_bound(q, moved[k]) - max_overhang);
       }
     }
     if (std::none_of(excess.begin(), excess.end(), [](float e) { return e > 0.0f; })) break;

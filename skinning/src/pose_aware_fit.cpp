@@ -38,43 +38,41 @@ Result<std::pair<double, double>> measure(const TriangleMesh& mesh, std::span<co
   return std::pair{100.0 * m.value().coverage[0], m.value().percent_of_diagonal(m.value().hausdorff)};
 }
 
+// What every candidate is measured on, made once: the rest figures on METRICS.md's own samples
+// (issue 4's goals are set on them, and the sampled frames' fewer samples put a 99.6 % rest
+// coverage at 99.50 on CesiumMan), then the sampled frames (sampled_poses) at `samples`.
+struct MeasuredFrames {
+  std::vector<glm::vec3> rest_points;
+  std::vector<SurfaceSample> samples;
+  std::vector<std::vector<glm::vec3>> poses;
+};
+
 // The candidate's figures: rest, then every sampled frame of every clip.
-Result<PoseAwareCandidate> evaluate(const Character& character, const CharacterFit& fit,
-                                    std::span<const SurfaceSample> samples, const PoseAwareFitOptions& options) {
+Result<PoseAwareCandidate> evaluate(const Character& character, const CharacterFit& fit, const MeasuredFrames& frames) {
   PoseAwareCandidate c;
   const float diagonal = fit.body.diagonal;
   auto binding = bind_spheres(character.bind_mesh, fit.body.set);
   if (!binding) return binding.error();
   const SphereBinding& b = binding.value();
   TriangleMesh posed = character.bind_mesh;
-  // The rest figures on METRICS.md's own samples: issue 4's goals are set on them, and the
-  // sampled frames' fewer samples put a 99.6 % rest coverage at 99.50 on CesiumMan.
-  auto rest_samples = sample_surface(posed, MetricsOptions{}.surface_samples, MetricsOptions{}.surface_seed);
-  if (!rest_samples) return rest_samples.error();
-  std::vector<glm::vec3> points(rest_samples.value().size());
-  evaluate_samples(posed.positions, posed.triangles, rest_samples.value(), points);
-  auto rest = measure(posed, b.rest, diagonal, points);
+  auto rest = measure(posed, b.rest, diagonal, frames.rest_points);
   if (!rest) return rest.error();
-  points.resize(samples.size());
   std::tie(c.rest_coverage, c.rest_hausdorff) = rest.value();
   c.rest_goals = c.rest_coverage >= kRestCoverage && c.rest_hausdorff <= kRestHausdorff;
   c.worst_coverage = 100.0;
-  Pose pose = make_pose(character);
   RefitBuffers buffers(b);
-  std::vector<glm::vec3> bound(b.vertices.size());
+  std::vector<glm::vec3> bound(b.vertices.size()), points(frames.samples.size());
   std::vector<Sphere> spheres(b.sphere_count());
-  for (const Clip& clip : character.clips)
-    for (uint32_t k = 0, n = frames_on(clip, options.frames_per_clip); k < n; ++k) {
-      sample_pose(character, &clip, frame_time(clip, k, n), TimeWrap::kClamp, pose);
-      skin_positions(character, pose.skinning, posed.positions);
-      for (size_t j = 0; j < b.vertices.size(); ++j) bound[j] = posed.positions[b.vertices[j]];
-      if (Status s = refit_spheres(b, bound, buffers.state(), spheres); !s) return Error{s.message()};
-      evaluate_samples(posed.positions, posed.triangles, samples, points);
-      auto frame = measure(posed, spheres, diagonal, points);
-      if (!frame) return frame.error();
-      c.worst_coverage = std::min(c.worst_coverage, frame.value().first);
-      c.worst_hausdorff = std::max(c.worst_hausdorff, frame.value().second);
-    }
+  for (const std::vector<glm::vec3>& positions : frames.poses) {
+    posed.positions = positions;
+    for (size_t j = 0; j < b.vertices.size(); ++j) bound[j] = posed.positions[b.vertices[j]];
+    if (Status s = refit_spheres(b, bound, buffers.state(), spheres); !s) return Error{s.message()};
+    evaluate_samples(posed.positions, posed.triangles, frames.samples, points);
+    auto frame = measure(posed, spheres, diagonal, points);
+    if (!frame) return frame.error();
+    c.worst_coverage = std::min(c.worst_coverage, frame.value().first);
+    c.worst_hausdorff = std::max(c.worst_hausdorff, frame.value().second);
+  }
   c.play_goals = uint32_t(c.worst_coverage >= kPlayCoverage && c.worst_coverage >= c.rest_coverage - kCoverageDrop) +
                  uint32_t(c.worst_hausdorff <= kHausdorffRatio * c.rest_hausdorff);
   return c;
@@ -117,20 +115,25 @@ Result<PoseAwareFit> fit_character_in_poses(const Character& character, const Ch
     out.fit = std::move(fit).value();
     return out;
   }
+  MeasuredFrames frames;
   auto samples = sample_surface(character.bind_mesh, pose_options.surface_samples, MetricsOptions{}.surface_seed);
   if (!samples) return samples.error();
-  // The sampled frames' posed meshes, for the candidates priced on them.
-  std::vector<std::vector<glm::vec3>> poses;
-  if (std::any_of(pose_options.posed_overhangs.begin(), pose_options.posed_overhangs.end(),
-                  [](float h) { return h != 0.0f; }))
-    poses = sampled_poses(character, pose_options.frames_per_clip);
+  frames.samples = std::move(samples).value();
+  const TriangleMesh& bind = character.bind_mesh;
+  auto rest_samples = sample_surface(bind, MetricsOptions{}.surface_samples, MetricsOptions{}.surface_seed);
+  if (!rest_samples) return rest_samples.error();
+  frames.rest_points.resize(rest_samples.value().size());
+  evaluate_samples(bind.positions, bind.triangles, rest_samples.value(), frames.rest_points);
+  // The sampled frames' posed meshes: every candidate is measured on them, and those priced on
+  // them are fitted against them.
+  frames.poses = sampled_poses(character, pose_options.frames_per_clip);
   const size_t count = pose_options.posed_overhangs.size() * pose_options.torso_candidates.size();
   for (size_t i = 0; i < count; ++i) {
     CharacterFitOptions o = options;
     const float limit = pose_options.posed_overhangs[i / pose_options.torso_candidates.size()];
     std::tie(o.torso_per_level, o.body.rays) = pose_options.torso_candidates[i % pose_options.torso_candidates.size()];
     o.body.posed_overhang = limit;
-    o.body.posed_positions = limit != 0.0f ? poses : std::vector<std::vector<glm::vec3>>{};
+    o.body.posed_positions = limit != 0.0f ? frames.poses : std::vector<std::vector<glm::vec3>>{};
     // The rays are every region's: a candidate the limbs' p does not divide is no candidate.
     if (o.limb_per_level == 0 || o.body.rays % o.limb_per_level != 0) continue;
     // One bar over every candidate: this fit reports within its share.
@@ -143,7 +146,7 @@ Result<PoseAwareFit> fit_character_in_poses(const Character& character, const Ch
       return Error{"pose-aware fit: candidate torso=" + std::to_string(o.torso_per_level) + " rays " +
                    std::to_string(o.body.rays) + " posed overhang " + std::to_string(limit) + ": " +
                    fit.error().message};
-    auto c = evaluate(character, fit.value(), samples.value(), pose_options);
+    auto c = evaluate(character, fit.value(), frames);
     if (!c) return c.error();
     c.value().torso_per_level = o.torso_per_level;
     c.value().rays = o.body.rays;

@@ -27,6 +27,10 @@ struct TrimStats {
 // sphere left with none is removed. Gap spheres are untouched. Order is kept.
 TrimStats trim_overhang(const TriangleMesh& mesh, const MeshQuery& query, float max_overhang, SphereSet& set);
 
+// How far sphere s can stick out of the surface `query` holds: r - distance(c) for a centre
+// inside, r + distance(c) for one outside (the bound the trims hold under their limit).
+float overhang_bound(const MeshQuery& query, const Sphere& s);
+
 // The same for posed copies of `mesh` (queries on the same triangles, e.g. skinned clip frames),
 // as the runtime will see them: the set is bound (default BindOptions) and refitted closed-form
 // on each copy, and every level sphere whose refitted sphere r' sticks out of some copy by more
