@@ -118,6 +118,14 @@ float posed_overhang_bound(const TriangleMesh& bind_mesh, const SurfaceSample& t
   return overhang_bound(posed, Sphere{posed_centre(bind_mesh, posed.mesh(), touched, s.center), s.radius});
 }
 
+Status check_samples_on(const CoverageSamples& samples, const TriangleMesh& mesh, const char* who) {
+  for (const SurfaceSample& s : samples.samples)
+    if (s.triangle >= mesh.triangles.size())
+      return Error{std::string(who) + ": sample on triangle " + std::to_string(s.triangle) + " of a mesh with " +
+                   std::to_string(mesh.triangles.size())};
+  return {};
+}
+
 Result<CoverageSamples> coverage_samples(const TriangleMesh& mesh, std::span<const uint32_t> labels,
                                          uint32_t count, uint64_t seed) {
   if (labels.size() != mesh.triangles.size())
@@ -504,10 +512,7 @@ uint32_t tighten_radii(const TriangleMesh& mesh, const CoverageSamples& samples,
 Result<PolishStats> polish_spheres(const MeshQuery& query, const CoverageSamples& samples,
                                    const PolishOptions& options, SphereSet& set, const OutsideShell* shell_in) {
   const TriangleMesh& mesh = query.mesh();
-  for (const SurfaceSample& s : samples.samples)
-    if (s.triangle >= mesh.triangles.size())
-      return Error{"polish: sample on triangle " + std::to_string(s.triangle) + " of a mesh with " +
-                   std::to_string(mesh.triangles.size())};
+  if (Status ok = check_samples_on(samples, mesh, "polish"); !ok) return Error{ok.message()};
   const size_t n = samples.points.size();
   PolishStats stats;
   if (n == 0 || set.spheres.empty()) return stats;

@@ -27,7 +27,8 @@ UnionObjective::UnionObjective(const CoverageSamples& samples, const UnionDescen
                                const OutsideShell* shell)
     : samples_(samples),
       options_(options),
-      shell_(shell ? *shell : outside_shell(samples, std::max(options.max_overhang, 1e-6f), options.seed)) {
+      built_(shell ? OutsideShell{} : outside_shell(samples, std::max(options.max_overhang, 1e-6f), options.seed)),
+      shell_(shell ? *shell : built_) {
   const float cell = 4.0f * std::max(options.epsilon, 1e-6f);
   grids_ = std::make_unique<Grids>(Grids{SampleGrid(samples.points, cell), SampleGrid(shell_.points, cell)});
 }
@@ -100,10 +101,7 @@ Result<UnionDescentStats> descend_union(const MeshQuery& query, const CoverageSa
                                         const UnionDescentOptions& options, SphereSet& set,
                                         const OutsideShell* shell) {
   const TriangleMesh& mesh = query.mesh();
-  for (const SurfaceSample& s : samples.samples)
-    if (s.triangle >= mesh.triangles.size())
-      return Error{"union descent: sample on triangle " + std::to_string(s.triangle) + " of a mesh with " +
-                   std::to_string(mesh.triangles.size())};
+  if (Status ok = check_samples_on(samples, mesh, "union descent"); !ok) return Error{ok.message()};
   if (!(options.ramp > 0.0f) || !std::isfinite(options.ramp))
     return Error{"union descent: ramp must be > 0, got " + std::to_string(options.ramp)};
   if (!(options.band > 0.0f) || !std::isfinite(options.band))

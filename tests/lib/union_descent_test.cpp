@@ -255,7 +255,7 @@ TEST(DescendUnion, AGivenShellGivesTheSameSpheresAsOneBuiltInside) {
   EXPECT_FALSE(same(polished, dc.fit.set));  // polish moved something: the shell mattered
 }
 
-TEST(DescendUnion, BadOptionsAreRefusedWithTheirName) {
+TEST(DescendUnion, BadOptionsAndForeignSamplesAreRefusedWithTheirName) {
   const TriangleMesh m = test::box({-1, -1, -1}, {1, 1, 1});
   const std::vector<uint32_t> labels(m.triangles.size(), 0);
   auto samples = coverage_samples(m, labels, 100, 5);
@@ -275,6 +275,18 @@ TEST(DescendUnion, BadOptionsAreRefusedWithTheirName) {
   r = descend_union(query.value(), samples.value(), o, set);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message.find("band"), std::string::npos);
+  // Samples drawn on another mesh: a triangle this query's mesh does not have, named by both passes.
+  o.band = 0.01f;
+  CoverageSamples foreign = samples.value();
+  foreign.samples[7].triangle = uint32_t(m.triangles.size()) + 3;
+  r = descend_union(query.value(), foreign, o, set);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.error().message.find("union descent: sample on triangle 15 of a mesh with 12"), std::string::npos)
+      << r.error().message;
+  auto p = polish_spheres(query.value(), foreign, PolishOptions{}, set);
+  ASSERT_FALSE(p.ok());
+  EXPECT_NE(p.error().message.find("polish: sample on triangle 15 of a mesh with 12"), std::string::npos)
+      << p.error().message;
   BodyFitOptions fo;
   for (float w : {-1.0f, std::nanf(""), std::numeric_limits<float>::infinity()}) {
     fo.descent_weight = w;

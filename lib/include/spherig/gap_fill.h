@@ -29,6 +29,10 @@ struct CoverageSamples {
 Result<CoverageSamples> coverage_samples(const TriangleMesh& mesh, std::span<const uint32_t> labels,
                                          uint32_t count, uint64_t seed);
 
+// OK when every sample's triangle is one of `mesh`'s; else an error naming `who`, the triangle
+// and the mesh's size (the passes that read samples on a query's mesh check this first).
+Status check_samples_on(const CoverageSamples& samples, const TriangleMesh& mesh, const char* who);
+
 struct GapFillOptions {
   float epsilon = 0.0f;             // covered: within epsilon of some sphere (model units)
   float coverage_target = 0.995f;   // stop once this share of samples is covered

@@ -55,7 +55,8 @@ class UnionObjective {
   };
 
   // `samples` must outlive the objective. `shell`: outside_shell(samples, max(options.max_overhang,
-  // 1e-6), options.seed) when the caller has it (the same result); null: built here.
+  // 1e-6), options.seed) when the caller has it (the same result; like `samples`, it must outlive
+  // the objective); null: built here.
   UnionObjective(const CoverageSamples& samples, const UnionDescentOptions& options,
                  const OutsideShell* shell = nullptr);
   ~UnionObjective();
@@ -76,7 +77,8 @@ class UnionObjective {
   struct Grids;
   const CoverageSamples& samples_;
   UnionDescentOptions options_;
-  OutsideShell shell_;
+  OutsideShell built_;          // the shell when the caller gave none
+  const OutsideShell& shell_;   // the caller's or built_
   std::unique_ptr<Grids> grids_;
 };
 
